@@ -5,6 +5,7 @@ of every verdict criterion and its change against the base run; asserts nothing.
 
     python benchmarks/convergence.py                  # base, dt/2, 2x cutoff (about 10 min)
     python benchmarks/convergence.py --end-time 2     # the first 2 s of each run
+    python benchmarks/convergence.py --no-rail-residual   # without the residual rail oscillators
 
 The criteria are computed as the verdict computes them (railbridge.evaluate.verdict:
 EN 14363 filtering for Y/Q and ΣY, EN 1990 A2 filter for the deck acceleration), plus
@@ -51,8 +52,13 @@ def maxima(scenario, end_time):
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--end-time", type=float, default=None, help="simulate at most this many seconds per run")
+    p.add_argument("--no-rail-residual", action="store_true",
+                   help="structure.rail_residual = false (the modes alone under the wheels)")
     args = p.parse_args()
     base = quick_variant(load_scenario(scenarios_dir() / "default.toml"))
+    if args.no_rail_residual:
+        base = dataclasses.replace(base, structure=dataclasses.replace(base.structure, rail_residual=False))
+    print(f"rail residual oscillators: {'off' if args.no_rail_residual else 'on'}")
     cutoff = base.structure.mode_cutoff
     if cutoff is None:
         bridge, _ = structure_data(base)

@@ -77,6 +77,10 @@ class StructureSpec:
                                       gt=0.0, default=None, key="mode_cutoff_hz")
     variant: Literal["full", "deck_track"] = param(
         "'full' (deck, bearings, piers, track) or 'deck_track' (rigid supports)", default="full")
+    rail_residual: bool = param(
+        "a residual rail oscillator under every wheel for what the truncated modes leave out of the rails' point "
+        "receptance (static flexibility exact; the track's own modes lie above the 30 Hz cutoff, so without it "
+        "the plain track is vertically rigid to the wheels; railbridge.structure.reduction)", default=True)
     start_before_bridge: float = param("train front ahead of the bridge start at t = 0", unit="m", ge=10.0,
                                        default=10.0, key="start_before_bridge_m")
     irregularity_ramp: float = param(

@@ -119,6 +119,10 @@ def _train_length(vehicles) -> float:
     return float(sum(v.geometry.length_over_couplers for v in vehicles))
 
 
+#: At most this many passes of the moving static state's damping fixed point (build).
+MOVING_STATE_PASSES = 6
+
+
 def check_inputs(scenario: Scenario, vehicles, bridge, track) -> None:
     """Errors that must stop a run before any solving (names, lengths)."""
     errors = []
@@ -136,6 +140,9 @@ def check_inputs(scenario: Scenario, vehicles, bridge, track) -> None:
                 f"track after the bridge ({track.approach_after:.1f} m) must hold the whole train at the end of "
                 f"the run: margin {scenario.structure.margin_after_bridge:.1f} m + train {length:.1f} m + "
                 f"{RAIL_END_CLEARANCE:.0f} m from the free rail end = {need:.1f} m")
+        if scenario.contact.normal_coupling == "constraint" and scenario.structure.rail_residual:
+            errors.append("the constraint normal coupling does not take the residual rail oscillators yet: set "
+                          "structure.rail_residual = false with contact.normal_coupling = 'constraint'")
     if errors:
         raise ConfigError([f"scenario {scenario.name}: {e}" for e in errors])
 
@@ -143,6 +150,7 @@ def check_inputs(scenario: Scenario, vehicles, bridge, track) -> None:
 def build(scenario: Scenario) -> Model:
     """Assemble the Exudyn model of a scenario (steps 1–5 of the module docstring)."""
     import exudyn as exu
+    from exudyn.itemInterface import NodeGenericODE2
 
     from railbridge.assembly.structure import build_modal_structure
     from railbridge.assembly.vehicle import build_train, shift_train_heights
@@ -227,10 +235,20 @@ def build(scenario: Scenario) -> Model:
     table_id = np.array([radii.index(r) for r in r0])
     table = basis.rail_table() if basis is not None else {"x": np.zeros((0,)), "shape": np.zeros((0,))}
     rail_x, rail_shape = table["x"], table["shape"]
+    use_residual = basis is not None and scenario.structure.rail_residual
+    if use_residual and basis.rail_residual is None:
+        raise RuntimeError("the structure's modal basis has no rail residual (built without it)")
     element = WheelRailElement(ref=ref, e_w=e_w, e_r=e_r, r0=r0, table_id=table_id, tables=kernel_tables,
                                params=params, rail=rail_input, rail_x=rail_x, rail_shape=rail_shape,
                                rail_head=track.rail_head_above_axis if basis is not None else 0.0,
-                               rail_roll=scenario.contact.rail_roll)
+                               rail_roll=scenario.contact.rail_roll,
+                               rail_residual=basis.rail_residual if use_residual else None)
+    residual_node = None
+    if element.n_residual:
+        residual_node = int(mbs.AddNode(NodeGenericODE2(referenceCoordinates=[0.0] * element.n_residual,
+                                                        initialCoordinates=[0.0] * element.n_residual,
+                                                        initialCoordinates_t=[0.0] * element.n_residual,
+                                                        numberOfODE2Coordinates=element.n_residual)))
 
     # static pre-load (step 5)
     static_axle = np.array([w.static_axle_load for w in ws_handles])
@@ -261,33 +279,53 @@ def build(scenario: Scenario) -> Model:
         q_static = -(phi_z * q_wheel[None, :, None]).sum(axis=(0, 1)) / basis.omega**2
         h_ws += (phi_z @ q_static).mean(axis=0)
         ws_nodes = [w.node for w in ws_handles]
+        x_wheelsets = ref[:, 0] + np.array([mbs.GetNodeParameter(n, "initialCoordinates")[0] for n in ws_nodes])
+        # the structure's unknowns: modal coordinates, then the residual oscillators (if any)
+        q_static = np.concatenate([q_static, np.zeros(element.n_residual)])
         q_static, h_ws = _static_structure(element, mbs, ws_nodes, basis, q_static, h_ws, static_axle)
+        spin = _rolling_spin(element, mbs, ws_nodes, q_static, h_ws, V)
         # the moving static state: its rates V d/dx (no start-up transient of the deflection
         # bowls that travel with the wheels), by a second solution 1 cm further on
         step = 0.01
         q_ahead, h_ahead = _static_structure(element, mbs, ws_nodes, basis, q_static, h_ws, static_axle, shift=step)
         q_static_t = V * (q_ahead - q_static) / step
-        # once more with the structure's damping force of those rates in the balance (the
-        # moving state lags the static one slightly), so the start has no damping impulse
-        damping = 2 * basis.damping_ratio * basis.omega * q_static_t
-        q_static, h_ws = _static_structure(element, mbs, ws_nodes, basis, q_static, h_ws, static_axle,
-                                           modal_damping_force=damping)
-        q_ahead, h_ahead = _static_structure(element, mbs, ws_nodes, basis, q_ahead, h_ahead, static_axle,
-                                             shift=step, modal_damping_force=damping)
-        q_static_t = V * (q_ahead - q_static) / step
+        # again with the structure's damping force of those rates in the balance (the
+        # moving state lags the static one slightly), so the start has no damping impulse,
+        # and with the spins of the deflected state; a fixed point of rates and spins ->
+        # damping and creep forces -> state, to 1e-3 of the rates and 1e-9 of the spins
+        for _ in range(MOVING_STATE_PASSES):
+            damping = _structure_damping_force(element, basis, x_wheelsets, q_static_t)
+            q_static, h_ws = _static_structure(element, mbs, ws_nodes, basis, q_static, h_ws, static_axle,
+                                               damping_force=damping)
+            q_ahead, h_ahead = _static_structure(element, mbs, ws_nodes, basis, q_ahead, h_ahead, static_axle,
+                                                 shift=step, damping_force=damping)
+            rates = V * (q_ahead - q_static) / step
+            change = np.abs(rates - q_static_t).max() / max(np.abs(rates).max(), 1e-300)
+            q_static_t = rates
+            new_spin = _rolling_spin(element, mbs, ws_nodes, q_static, h_ws, V)
+            spin_change = np.abs(new_spin / spin - 1).max()
+            spin = new_spin
+            if change < 1e-3 and spin_change < 1e-9:
+                break
         for w, dz in zip(ws_handles, V * (h_ahead - h_ws) / step, strict=True):
             iv = list(mbs.GetNodeParameter(w.node, "initialVelocities"))
             iv[2] += float(dz)
             mbs.SetNodeParameter(w.node, "initialVelocities", iv)
     shift_train_heights(mbs, train, h_ws)
     if structure is not None:
-        mbs.SetNodeParameter(structure.node, "initialCoordinates", list(q_static))
-        mbs.SetNodeParameter(structure.node, "initialCoordinates_t", list(q_static_t))
+        nm = structure.n_modes
+        mbs.SetNodeParameter(structure.node, "initialCoordinates", list(q_static[:nm]))
+        mbs.SetNodeParameter(structure.node, "initialCoordinates_t", list(q_static_t[:nm]))
+        if residual_node is not None:
+            mbs.SetNodeParameter(residual_node, "initialCoordinates", list(q_static[nm:]))
+            mbs.SetNodeParameter(residual_node, "initialCoordinates_t", list(q_static_t[nm:]))
     nodes = [w.node for w in ws_handles]
-    add_wheel_rail_element(mbs, element, nodes, structure.node if structure is not None else None)
+    add_wheel_rail_element(mbs, element, nodes, structure.node if structure is not None else None,
+                           residual_node=residual_node)
     mbs.Assemble()
     index = np.concatenate([np.arange(6) + mbs.GetNodeODE2Index(n) for n in nodes] + (
-        [mbs.GetNodeODE2Index(structure.node) + np.arange(structure.n_modes)] if structure is not None else []))
+        [mbs.GetNodeODE2Index(structure.node) + np.arange(structure.n_modes)] if structure is not None else []) + (
+        [mbs.GetNodeODE2Index(residual_node) + np.arange(element.n_residual)] if residual_node is not None else []))
 
     # identifiers
     wheel_ids, wheel_axle, wheel_vehicle, axle_ids = [], [], [], []
@@ -339,42 +377,81 @@ def ramp_in(profile, x_start: float, length: float):
         description=f"{profile.description}; ramped in over {length:g} m from x = {x_start:g} m")
 
 
+def _rolling_spin(element, mbs, nodes, q_structure, h_ws, V):
+    """Spin each wheelset (its nodes' initial velocities) at V over the normal-force
+    weighted rolling radius of its contact points in the given static state: the
+    deflected rails (spread outwards by the coned treads) shift the contact points and so
+    the rolling radii. Returns the spins (n_wheelsets,) [rad/s]."""
+    from railbridge.contact.kernel import P
+
+    q = np.concatenate([(np.array([mbs.GetNodeParameter(n, "initialCoordinates") for n in nodes])
+                         + np.outer(h_ws, [0, 0, 1, 0, 0, 0])).ravel(), q_structure])
+    v = np.concatenate([np.array([mbs.GetNodeParameter(n, "initialVelocities") for n in nodes]).ravel(),
+                        np.zeros(q_structure.size)])
+    element.evaluate(q, v)
+    N = element.points[:, :, P["N"]].reshape(len(nodes), -1)
+    r = element.points[:, :, P["r"]].reshape(len(nodes), -1)
+    spin = V / (np.sum(N * r, axis=1) / np.sum(N, axis=1))
+    for n, w in zip(nodes, spin, strict=True):
+        iv = list(mbs.GetNodeParameter(n, "initialVelocities"))
+        iv[4] = float(w)
+        mbs.SetNodeParameter(n, "initialVelocities", iv)
+    return spin
+
+
+def _structure_damping_force(element, basis, x_wheelsets, rates):
+    """The structure's damping force of the rates ``rates`` (modal, then residual): the
+    modal damping 2ζω q̇ and each residual oscillator's C_r ḋ at its wheel."""
+    nm = basis.n_modes
+    out = np.empty_like(rates)
+    out[:nm] = 2 * basis.damping_ratio * basis.omega * rates[:nm]
+    for iw in range(element.n_residual // 2):
+        C_r = basis.rail_residual_at(iw % 2, float(x_wheelsets[iw // 2]))[2]
+        out[nm + 2 * iw:nm + 2 * iw + 2] = C_r @ rates[nm + 2 * iw:nm + 2 * iw + 2]
+    return out
+
+
 def _static_structure(element, mbs, nodes, basis, q_static, h_ws, axle_load, iterations: int = 20,
-                      tol: float = 1e-7, shift: float = 0.0, modal_damping_force=None):
+                      tol: float = 1e-7, shift: float = 0.0, damping_force=None):
     """The static state of structure and wheelsets under the wheels' actual contact forces.
 
     The first estimate loads the rails with the vertical static wheel loads only; the
     coned treads also push each rail outwards (N sin γ, ≈ 5 % of N) and a flexible
     rail moves under that, which changes the contact. Newton iterations on the
-    unknowns (wheelset heights h, modal coordinates q) with the element's Jacobian:
-    Ω² q − Q_modal(h, q) = 0 and F_z,i(h, q) = static axle load of wheelset i. Stops
-    when both balance to ``tol`` (relative); returns q and h. ``shift`` moves the
-    whole train forward by that distance [m] (for the rates of the moving state);
-    ``modal_damping_force`` (D q̇ of the moving state) joins the structure's balance.
+    unknowns (wheelset heights h, the structure's coordinates s: modal coordinates q,
+    then the residual oscillators d when the element has them) with the element's
+    Jacobian: Ω² q − Q_modal(h, s) = 0, Q_residual(h, s) = 0 (the element holds the
+    oscillators' springs) and F_z,i(h, s) = static axle load of wheelset i. Stops when
+    all balance to ``tol`` (relative); returns s and h. ``shift`` moves the whole train
+    forward by that distance [m] (for the rates of the moving state);
+    ``damping_force`` (the structure's damping force of the moving state's rates)
+    joins the structure's balance.
     """
     ic = np.array([mbs.GetNodeParameter(n, "initialCoordinates") for n in nodes], float)
     ic[:, 0] += shift
     iv = np.array([mbs.GetNodeParameter(n, "initialVelocities") for n in nodes], float)
     n_ws = len(nodes)
     nb = 6 * n_ws
+    nm = basis.n_modes
+    n_s = q_static.size
     zi = 6 * np.arange(n_ws) + 2
-    q_t = np.concatenate([iv.ravel(), np.zeros(basis.n_modes)])
+    rows = np.concatenate([zi, nb + np.arange(n_s)])
+    q_t = np.concatenate([iv.ravel(), np.zeros(n_s)])
     w2 = basis.omega**2
+    stiff = np.concatenate([w2, np.zeros(n_s - nm)])  # the modal body's own stiffness
     for _ in range(iterations):
         q = np.concatenate([(ic + np.outer(h_ws, [0, 0, 1, 0, 0, 0])).ravel(), q_static])
         Q = element.evaluate(q, q_t)
         r_load = Q[zi] - axle_load
-        r_modal = w2 * q_static - Q[nb:] + (0.0 if modal_damping_force is None else modal_damping_force)
-        if (np.abs(r_modal).max() < tol * max(np.abs(Q[nb:]).max(), 1e-300)
-                and np.abs(r_load).max() < tol * axle_load.max()):
+        r_struct = stiff * q_static - Q[nb:] + (0.0 if damping_force is None else damping_force)
+        scale = max(np.abs(Q[nb:nb + nm]).max(), 1e-300)
+        if np.abs(r_struct).max() < tol * scale and np.abs(r_load).max() < tol * axle_load.max():
             break
         K = element.jacobian(q, q_t)[0]
-        J = np.empty((n_ws + basis.n_modes, n_ws + basis.n_modes))
-        J[:n_ws, :n_ws] = K[np.ix_(zi, zi)]
-        J[:n_ws, n_ws:] = K[zi, nb:]
-        J[n_ws:, :n_ws] = -K[nb:, zi]
-        J[n_ws:, n_ws:] = np.diag(w2) - K[nb:, nb:]
-        du = np.linalg.solve(J, np.concatenate([r_load, r_modal]))
+        J = -K[np.ix_(rows, rows)]
+        J[:n_ws] *= -1.0
+        J[n_ws:, n_ws:] += np.diag(stiff)
+        du = np.linalg.solve(J, np.concatenate([r_load, r_struct]))
         h_ws = h_ws - du[:n_ws]
         q_static = q_static - du[n_ws:]
     else:
@@ -478,8 +555,9 @@ class _Recorder:
                 self.carbody[k, v, j] = (acc[2], acc[1])
         if m.basis is not None and m.n_spans:
             nm = m.structure.n_modes
-            qb = q[m.element_index[-nm:]]
-            qb_tt = q_tt[m.element_index[-nm:]]
+            modal = m.element_index[6 * len(m.axle_ids):6 * len(m.axle_ids) + nm]
+            qb = q[modal]
+            qb_tt = q_tt[modal]
             mid = m.basis.midspan  # (n_spans, 4, n_modes)
             self.disp[k, :, 0] = mid[:, 2] @ qb
             self.disp[k, :, 1] = mid[:, 1] @ qb
@@ -510,6 +588,12 @@ def coordinate_names(model: Model) -> tuple[str, ...]:
         i0 = mbs.GetNodeODE2Index(model.structure.node)
         for j in range(model.structure.n_modes):
             names[i0 + j] = f"structure.q{j + 1:03d}"
+    n_res = model.element.n_residual
+    if n_res:
+        index = model.element_index[-n_res:]
+        for iw, wheel in enumerate(model.wheel_ids):
+            names[index[2 * iw]] = f"rail_residual.{wheel}.d_y"
+            names[index[2 * iw + 1]] = f"rail_residual.{wheel}.d_z"
     return tuple(names)
 
 

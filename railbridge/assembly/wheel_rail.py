@@ -241,6 +241,62 @@ def _build_element_kernel():
                                   + n3 * rail_shape[line, e + 1, 2, m] + n4 * rail_shape[line, e + 1, 5, m]))
 
     @numba.njit(cache=True)
+    def residual_oscillator(rail_x, rail_res, line, x, out, which):
+        """out (2, 2) = the residual rail oscillator's stiffness (``which`` 0), mass (1)
+        or damping (2) under a wheel at x (ModalBasis.rail_residual_at, scalar form;
+        clamped to the first or last rail element off the table)."""
+        xs = rail_x[line]
+        n = xs.size
+        e = np.searchsorted(xs, x, side="right") - 1
+        e = min(max(e, 0), n - 2)
+        h = xs[e + 1] - xs[e]
+        xi = min(max((x - xs[e]) / h, 0.0), 1.0)
+        n1, n2, n3, n4, _, _, _, _ = hermite(xi, h)
+        w = (n1, n2, n3, n4)
+        g = np.zeros((3, 2, 2))
+        for j in range(3 if which > 0 else 1):
+            for a in range(2):
+                for b in range(2):
+                    acc = 0.0
+                    for p in range(4):
+                        for r in range(4):
+                            acc += w[p] * rail_res[line, e, j, 4 * a + p, 4 * b + r] * w[r]
+                    g[j, a, b] = acc
+        det = g[0, 0, 0] * g[0, 1, 1] - g[0, 0, 1] * g[0, 1, 0]
+        k00 = g[0, 1, 1] / det
+        k11 = g[0, 0, 0] / det
+        k01 = -g[0, 0, 1] / det
+        if which == 0:
+            out[0, 0] = k00
+            out[0, 1] = k01
+            out[1, 0] = k01
+            out[1, 1] = k11
+            return
+        # K g K for the mass (g1) or damping (gc)
+        t00 = k00 * g[which, 0, 0] + k01 * g[which, 1, 0]
+        t01 = k00 * g[which, 0, 1] + k01 * g[which, 1, 1]
+        t10 = k01 * g[which, 0, 0] + k11 * g[which, 1, 0]
+        t11 = k01 * g[which, 0, 1] + k11 * g[which, 1, 1]
+        out[0, 0] = t00 * k00 + t01 * k01
+        out[0, 1] = t00 * k01 + t01 * k11
+        out[1, 0] = t10 * k00 + t11 * k01
+        out[1, 1] = t10 * k01 + t11 * k11
+
+    @numba.njit(cache=True)
+    def residual_masses(rail_x, rail_res, px, M):
+        """M (2 n_w, 2 n_w) block-diagonal: the residual oscillators' 2 × 2 masses of the
+        wheels at px (n_w,) (line k = wheel index mod 2)."""
+        blk = np.zeros((2, 2))
+        for a in range(M.shape[0]):
+            for b in range(M.shape[1]):
+                M[a, b] = 0.0
+        for iw in range(px.size):
+            residual_oscillator(rail_x, rail_res, iw % 2, px[iw], blk, 1)
+            for a in range(2):
+                for b in range(2):
+                    M[2 * iw + a, 2 * iw + b] = blk[a, b]
+
+    @numba.njit(cache=True)
     def wheel(z, i, k, px0, ref, e_w, e_r, r0, tid_ws, h_r, roll_on, irr_x0, irr_dx, irr, irr_slope,
               data, u0, du, phi0, dphi, r0s, G, mu, law, damping, v_min, nfs, lr, X, Y, Pp, vals,
               given, mode, state, side, tid, pts, whl, rail, out):
@@ -398,14 +454,17 @@ def _build_element_kernel():
             z[20] += phi[3, m] * qm_t
 
     @numba.njit(cache=True)
-    def element(q, q_t, ref, e_w, e_r, r0, tid_ws, h_r, roll_on, n_modes, rail_x, rail_shape,
+    def element(q, q_t, ref, e_w, e_r, r0, tid_ws, h_r, roll_on, n_modes, rail_x, rail_shape, res_on, rail_res,
                 irr_x0, irr_dx, irr, irr_slope,
                 data, u0, du, phi0, dphi, r0s, G, mu, law, damping, v_min, nfs, lr, X, Y, Pp, vals,
                 given, mode, state, side, tid, pts, whl, rail, rows, Q):
         n_ws = ref.shape[0]
         nb = 6 * n_ws
+        nr = nb + n_modes
         z = np.zeros(21)
         out = np.zeros(10)
+        kr = np.zeros((2, 2))
+        cr = np.zeros((2, 2))
         for i in range(Q.size):
             Q[i] = 0.0
         for i in range(n_ws):
@@ -418,6 +477,12 @@ def _build_element_kernel():
                     z[6 + c] = q_t[o + c]
                 e, xi, h = rail_element(rail_x, k, px) if n_modes > 0 else (-1, 0.0, 1.0)
                 modal_inputs(q, q_t, nb, n_modes, rail_shape, k, e, xi, h, z)
+                ir = nr + 2 * iw
+                if res_on:  # the residual rail oscillator adds to the modal rail state
+                    z[12] += q[ir]
+                    z[13] += q[ir + 1]
+                    z[18] += q_t[ir]
+                    z[19] += q_t[ir + 1]
                 wheel(z, i, k, px, ref, e_w, e_r, r0, tid_ws, h_r, roll_on, irr_x0, irr_dx, irr, irr_slope,
                       data, u0, du, phi0, dphi, r0s, G, mu, law, damping, v_min, nfs, lr, X, Y, Pp, vals,
                       given[iw:iw + 1], mode,
@@ -426,6 +491,12 @@ def _build_element_kernel():
                 for c in range(6):
                     Q[o + c] += out[c]
                 modal_force(Q, nb, n_modes, rail_shape, k, e, xi, h, out[6], out[7], out[8], out[9])
+                if res_on:  # m d'' + c d' + k d = −(f_y, f_z), the wheel's force on the rail
+                    residual_oscillator(rail_x, rail_res, k, px, kr, 0)
+                    residual_oscillator(rail_x, rail_res, k, px, cr, 2)
+                    for a in range(2):
+                        Q[ir + a] = (-out[7 + a] - kr[a, 0] * q[ir] - kr[a, 1] * q[ir + 1]
+                                     - cr[a, 0] * q_t[ir] - cr[a, 1] * q_t[ir + 1])
                 if rows.shape[0] > iw:  # this wheel's share of Q: wheelset rows, then modes
                     for c in range(rows.shape[1]):
                         rows[iw, c] = 0.0
@@ -434,7 +505,7 @@ def _build_element_kernel():
                     modal_force(rows[iw], 6, n_modes, rail_shape, k, e, xi, h, out[6], out[7], out[8], out[9])
 
     @numba.njit(cache=True)
-    def jacobian(q, q_t, ref, e_w, e_r, r0, tid_ws, h_r, roll_on, n_modes, rail_x, rail_shape,
+    def jacobian(q, q_t, ref, e_w, e_r, r0, tid_ws, h_r, roll_on, n_modes, rail_x, rail_shape, res_on, rail_res,
                  irr_x0, irr_dx, irr, irr_slope,
                  data, u0, du, phi0, dphi, r0s, G, mu, law, damping, v_min, nfs, lr, X, Y, Pp, vals,
                  given, mode, steps, K, D, U, V, W):
@@ -450,7 +521,10 @@ def _build_element_kernel():
         derivatives of (f, M) with respect to the modal coordinates and their rates."""
         n_ws = ref.shape[0]
         nb = 6 * n_ws
+        nr = nb + n_modes
         nm = max(n_modes, 1)
+        kr = np.zeros((2, 2))
+        cr = np.zeros((2, 2))
         z0 = np.zeros(21)
         z = np.zeros(21)
         f0 = np.zeros(10)
@@ -475,6 +549,12 @@ def _build_element_kernel():
                 if n_modes > 0:
                     rail_shapes(rail_x, rail_shape, k, px, phi)
                 local_inputs(q, q_t, o, nb, n_modes, phi, z0)
+                ir = nr + 2 * iw
+                if res_on:
+                    z0[12] += q[ir]
+                    z0[13] += q[ir + 1]
+                    z0[18] += q_t[ir]
+                    z0[19] += q_t[ir + 1]
                 wheel(z0, i, k, px, ref, e_w, e_r, r0, tid_ws, h_r, roll_on, irr_x0, irr_dx, irr, irr_slope,
                       data, u0, du, phi0, dphi, r0s, G, mu, law, damping, v_min, nfs, lr, X, Y, Pp, vals,
                       given[iw:iw + 1], mode, st, sd, td, pt, wh, ra, f0)
@@ -527,8 +607,35 @@ def _build_element_kernel():
                         V[col, m] = (a0 * phi[1, m] + a1 * phi[2, m] + a2 * phi[3, m]
                                      + a3 * phi[5, m] + a4 * phi[6, m] + a5 * phi[7, m])
                         W[col, m] = b0 * phi[1, m] + b1 * phi[2, m] + b2 * phi[3, m]
+                if not res_on:
+                    continue
+                # the residual oscillator d = (d_y, d_z): it enters the wheel as local
+                # inputs 12, 13 (and its rates as 18, 19), and its rows carry −(f_y, f_z)
+                # − K_r d − C_r ḋ (K_r's dependence on the wheel's x is left out)
+                residual_oscillator(rail_x, rail_res, k, px, kr, 0)
+                residual_oscillator(rail_x, rail_res, k, px, cr, 2)
+                for r in range(6):
+                    for b in range(2):
+                        K[o + r, ir + b] += J[r, 12 + b]
+                        D[o + r, ir + b] += J[r, 18 + b]
+                for b in range(2):
+                    for m in range(n_modes):
+                        K[nb + m, ir + b] -= (phi[0, m] * J[6, 12 + b] + phi[1, m] * J[7, 12 + b]
+                                              + phi[2, m] * J[8, 12 + b] + phi[3, m] * J[9, 12 + b])
+                        D[nb + m, ir + b] -= (phi[0, m] * J[6, 18 + b] + phi[1, m] * J[7, 18 + b]
+                                              + phi[2, m] * J[8, 18 + b] + phi[3, m] * J[9, 18 + b])
+                for a in range(2):
+                    for c in range(6):
+                        K[ir + a, o + c] -= J[7 + a, c]
+                        D[ir + a, o + c] -= J[7 + a, 6 + c]
+                    for b in range(2):
+                        K[ir + a, ir + b] -= J[7 + a, 12 + b] + kr[a, b]
+                        D[ir + a, ir + b] -= J[7 + a, 18 + b] + cr[a, b]
+                    for m in range(n_modes):
+                        K[ir + a, nb + m] -= V[4 * iw + 1 + a, m]
+                        D[ir + a, nb + m] -= W[4 * iw + 1 + a, m]
 
-    return element, jacobian
+    return element, jacobian, residual_masses
 
 
 def compiled_element():
@@ -573,6 +680,17 @@ class WheelRailElement:
         Couple the rail's roll θ_x (rolled rail profile under the wheel, the moment of
         the contact forces about the rail axis back to the structure). Off by default:
         then the rail acts at its axis only, which is also reciprocal.
+    rail_residual
+        The basis' rail residual blocks (:attr:`ModalBasis.rail_residual`), or None.
+        Given, every wheel gets a residual rail oscillator: two more coordinates
+        d = (d_y, d_z) (after the modal ones, wheel by wheel) that add to the modal rail
+        displacement under it and obey M_r d̈ + C_r ḋ + K_r d = −(f_y, f_z), with the
+        2 × 2 K_r, M_r, C_r of the wheel's position (:meth:`ModalBasis.rail_residual_at`):
+        the truncated modes' share of the rail's point receptance (static flexibility
+        exact). The element supplies −K_r d − C_r ḋ; the mass M_r(x) is the
+        ``massMatrixUserFunction`` of a separate object on the residual node
+        (:func:`add_wheel_rail_element`). Coupling between wheels through the
+        truncated modes (neighbouring axle, other rail) is left out.
 
     Imposed normal forces (the hook of :mod:`railbridge.assembly.constraint_contact`):
     ``normal_mode`` −1 (default) makes every contact slot Hertzian; a value of
@@ -596,24 +714,33 @@ class WheelRailElement:
     rail_shape: np.ndarray
     rail_head: float = 0.0
     rail_roll: bool = False
+    rail_residual: np.ndarray | None = None
     evaluations: int = 0
 
     def __post_init__(self) -> None:
         n_ws = self.ref.shape[0]
         n_w = 2 * n_ws
         self.n_modes = int(self.rail_shape.shape[-1]) if self.rail_shape.size else 0
-        self.n_coordinates = 6 * n_ws + self.n_modes
+        if self.rail_residual is not None and not self.n_modes:
+            raise ValueError("a rail residual needs the structure's modes (rigid track has none)")
+        self.n_residual = 2 * n_w if self.rail_residual is not None else 0
+        self.n_coordinates = 6 * n_ws + self.n_modes + self.n_residual
+        rail_res = (np.ascontiguousarray(self.rail_residual, float) if self.rail_residual is not None
+                    else np.zeros((2, 1, 3, 8, 8)))
+        self._rail_res = rail_res
         code = LAW_CODES[self.params.law]
         creep = creep_axes(self.params, self.tables)
         rail_x = self.rail_x if self.rail_x.size else np.zeros((2, 2))
         rail_shape = self.rail_shape if self.rail_shape.size else np.zeros((2, 2, 6, 1))
+        self._rail_x = np.ascontiguousarray(rail_x, float)
         tab = self.tables
         self._args = (
             np.ascontiguousarray(self.ref, float), np.ascontiguousarray(self.e_w, float),
             np.ascontiguousarray(self.e_r, float), np.ascontiguousarray(self.r0, float),
             np.ascontiguousarray(self.table_id, np.int64), float(self.rail_head),
             1.0 if self.rail_roll else 0.0, self.n_modes,
-            np.ascontiguousarray(rail_x, float), np.ascontiguousarray(rail_shape, float),
+            self._rail_x, np.ascontiguousarray(rail_shape, float),
+            1 if self.n_residual else 0, rail_res,
             float(self.rail.x0), float(self.rail.dx), np.ascontiguousarray(self.rail.values, float),
             self.rail.slopes(),
             tab.data, tab.u0, tab.du, tab.phi0, tab.dphi, np.ascontiguousarray(tab.r0, float), tab.G,
@@ -626,6 +753,7 @@ class WheelRailElement:
         self.points = np.zeros((n_w, N_SLOTS, len(POINT_FIELDS)))
         self.wheels = np.zeros((n_w, 6))
         self.rail_state = np.zeros((n_w, 4))
+        self.rail_state[:, 3] = np.repeat(np.asarray(self.ref, float)[:, 0], 2)  # wheel x before any evaluation
         self.Q = np.zeros(self.n_coordinates)
         self.normal_forces = np.full((n_w, N_SLOTS), np.nan)
         self._all_hertz = np.full((n_w, N_SLOTS), np.nan)
@@ -633,7 +761,8 @@ class WheelRailElement:
         self.per_wheel = False
         self.wheel_rows = np.zeros((n_w, 6 + self.n_modes))
         self._no_rows = np.zeros((0, 6 + self.n_modes))
-        self._element, self._jacobian = compiled_element()
+        self._element, self._jacobian, self._residual_masses = compiled_element()
+        self._M_res = np.zeros((self.n_residual, self.n_residual))
         nm = max(self.n_modes, 1)
         n = self.n_coordinates
         self._K = np.zeros((n, n))
@@ -680,11 +809,20 @@ class WheelRailElement:
                        JACOBIAN_STEPS, K, D,
                        self._U, self._V, self._W)
         if self.n_modes:
-            nb = self.n_coordinates - self.n_modes
-            K[nb:, nb:] -= self._U @ self._V
-            D[nb:, nb:] -= self._U @ self._W
+            nb = self.n_coordinates - self.n_modes - self.n_residual
+            nr = nb + self.n_modes
+            K[nb:nr, nb:nr] -= self._U @ self._V
+            D[nb:nr, nb:nr] -= self._U @ self._W
         self.jacobian_evaluations += 1
         return K, D
+
+    def residual_mass(self, px: np.ndarray | None = None) -> np.ndarray:
+        """The residual oscillators' mass matrix (n_residual, n_residual) [kg] for wheel
+        positions ``px`` (n_wheels,) [m]; default: the positions of the last evaluation.
+        A work array, overwritten by the next call."""
+        x = self.rail_state[:, 3] if px is None else np.asarray(px, float)
+        self._residual_masses(self._rail_x, self._rail_res, x, self._M_res)
+        return self._M_res
 
     def force_user_function(self):
         """The ``forceUserFunction`` for the ObjectGenericODE2."""
@@ -706,9 +844,10 @@ class WheelRailElement:
 
 
 def add_wheel_rail_element(mbs, element: WheelRailElement, wheelset_nodes, structure_node: int | None,
-                           *, analytic_jacobian: bool = True) -> int:
+                           *, residual_node: int | None = None, analytic_jacobian: bool = True) -> int:
     """Add the element to ``mbs`` as an ObjectGenericODE2 over the wheelset nodes (and the
-    structure node); returns the object number. ``analytic_jacobian`` gives Exudyn the
+    structure node, and the residual node with its own mass object when the element has
+    residual rail oscillators); returns the element's object number. ``analytic_jacobian`` gives Exudyn the
     structured Jacobian (:meth:`WheelRailElement.jacobian`); otherwise Exudyn
     differentiates the force function numerically (2 n evaluations per Jacobian)."""
     nodes = [int(n) for n in wheelset_nodes]
@@ -716,6 +855,16 @@ def add_wheel_rail_element(mbs, element: WheelRailElement, wheelset_nodes, struc
         if structure_node is None:
             raise ValueError("the element has structure modes but no structure node was given")
         nodes.append(int(structure_node))
+    if element.n_residual:
+        if residual_node is None:
+            raise ValueError("the element has residual rail oscillators but no residual node was given")
+        nodes.append(int(residual_node))
+
+        def mass_uf(mbs, t, itemNumber, q, q_t):  # noqa: ARG001 - Exudyn's signature
+            return element.residual_mass()
+
+        mbs.AddObject(ObjectGenericODE2(nodeNumbers=[int(residual_node)], massMatrixUserFunction=mass_uf,
+                                        visualization=VObjectGenericODE2(show=False)))
     zero = exu.MatrixContainer()
     zero.Initialize(element.n_coordinates, element.n_coordinates, False)
     extra = {"jacobianUserFunction": element.jacobian_user_function()} if analytic_jacobian else {}

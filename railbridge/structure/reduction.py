@@ -41,7 +41,11 @@ from railbridge.structure.model import StructureModel
 __all__ = ["ModalBasis", "basis_from_model", "hermite_weights", "modal_basis"]
 
 #: Bump when the model assembly or the basis layout changes meaning (cache key).
-BASIS_VERSION = 2
+BASIS_VERSION = 3
+
+#: Table channels of the rail residual blocks, in block order: (u_y, u_y') at node e,
+#: (u_y, u_y') at node e + 1, then the same for u_z (``rail_residual`` in ModalBasis).
+RESIDUAL_CHANNELS = (1, 4, 1, 4, 2, 5, 2, 5)
 
 
 def hermite_weights(xi: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -90,6 +94,18 @@ class ModalBasis:
         r_s = K⁻¹ e_s − Φ Ω⁻² Φᵀ e_s with e_s the unit vertical load at midspan s; by
         reciprocity the static deflection at midspan s missed by the modes under a force
         F_z at rail point x is r_s(x) F_z.
+    rail_residual
+        ``(n_lines, n_x − 1, 3, 8, 8)`` or ``None``: what the truncated modes leave out
+        of the rails' point receptance, per rail element e (nodes e, e + 1) as three
+        8 × 8 blocks over the Hermite DOFs (u_y, u_y', u_y, u_y', u_z, u_z', u_z, u_z')
+        of the two nodes (:data:`RESIDUAL_CHANNELS`): the residual flexibility
+        G0 = Eᵀ R [m/N], its second moment G1 = Rᵀ M R [m²/N² kg] and its damping
+        Gc = Rᵀ C R [m²/N² N s/m], with R = K⁻¹ E − Φ Ω⁻² Φᵀ E the static response
+        outside the modes to unit loads E on those DOFs (modal truncation
+        augmentation: R spans the truncated modes, so G0 = Σ φφᵀ/ω² and
+        G1 = Σ φφᵀ/ω⁴ over them; Dickens, Nakagawa & Wittbrodt, *Comput. Struct.* 62,
+        1997). :meth:`rail_residual_at` turns them into the 2 × 2 (y, z) stiffness, mass
+        and damping of the residual rail oscillator under a wheel.
     """
 
     frequencies_Hz: np.ndarray  # noqa: N815 - unit suffix, as in the modes JSON
@@ -100,6 +116,7 @@ class ModalBasis:
     midspan_x: np.ndarray
     damping_matrix: np.ndarray | None = None
     midspan_residual: np.ndarray | None = None
+    rail_residual: np.ndarray | None = None
     info: dict = field(default_factory=dict)
 
     @property
@@ -112,7 +129,12 @@ class ModalBasis:
         return 2 * np.pi * self.frequencies_Hz
 
     def truncated(self, f_max: float) -> ModalBasis:
-        """The basis restricted to modes ≤ ``f_max`` [Hz]."""
+        """The basis restricted to modes ≤ ``f_max`` [Hz].
+
+        The midspan residual is carried over exactly; the rail residual is not (its
+        damping block would need the coupling of the dropped modes with the residual
+        through C), so the truncated basis has none: build a basis at the lower cutoff
+        for coupled runs."""
         keep = self.frequencies_Hz <= f_max
         dm = None if self.damping_matrix is None else self.damping_matrix[np.ix_(keep, keep)]
         res = None
@@ -131,6 +153,7 @@ class ModalBasis:
             self.midspan_x,
             dm,
             res,
+            None,
             dict(self.info, cutoff_Hz=f_max),
         )
 
@@ -195,6 +218,30 @@ class ModalBasis:
         f = np.asarray(force, float)
         return phi[0] * f[0] + phi[1] * f[1] + phi[2] * f[2] + phi[3] * moment_x
 
+    def rail_residual_at(self, line: int, x: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The residual rail oscillator under a wheel at ``x`` [m] on ``line``: its 2 × 2
+        (y, z) stiffness K_r [N/m], mass M_r [kg] and damping C_r [N s/m].
+
+        The residual receptance at the point, from the element's blocks and the Hermite
+        weights n (the load at x is the consistent nodal load nᵀ F), is expanded in
+        frequency, H_r(ω) ≈ g0 + ω² g1 − iω gc with g = nᵀ G n; the oscillator
+        (K_r − ω² M_r + iω C_r)⁻¹ with K_r = g0⁻¹, M_r = K_r g1 K_r, C_r = K_r gc K_r
+        has the same expansion to that order (static flexibility exact, second moment
+        and damping to first order). Off the rails, or without ``rail_residual``: zeros.
+        """
+        z = np.zeros((2, 2))
+        if self.rail_residual is None:
+            return z, z.copy(), z.copy()
+        e, xi, h, on = self.locate(line, np.array([float(x)]))
+        if not on[0]:
+            return z, z.copy(), z.copy()
+        n1, n2, n3, n4 = (float(w[0]) for w in hermite_weights(xi, h)[:4])
+        N = np.zeros((8, 2))
+        N[:4, 0] = N[4:, 1] = (n1, n2, n3, n4)
+        g0, g1, gc = (N.T @ self.rail_residual[line, e[0], j] @ N for j in range(3))
+        k = np.linalg.inv(g0)
+        return k, k @ g1 @ k, k @ gc @ k
+
     def to_arrays(self) -> dict[str, np.ndarray]:
         out = {
             "frequencies_Hz": self.frequencies_Hz,
@@ -208,6 +255,8 @@ class ModalBasis:
             out["damping_matrix"] = self.damping_matrix
         if self.midspan_residual is not None:
             out["midspan_residual"] = self.midspan_residual
+        if self.rail_residual is not None:
+            out["rail_residual"] = self.rail_residual
         return out
 
     @classmethod
@@ -221,8 +270,13 @@ class ModalBasis:
             a["midspan_x"],
             a.get("damping_matrix"),
             a.get("midspan_residual"),
+            a.get("rail_residual"),
             dict(info or {}),
         )
+
+
+#: (DOF component, sign) of each table channel (u_x, u_y, u_z, θ_x, θ_z, −θ_y).
+_CHANNEL_DOF = ((0, 1), (1, 1), (2, 1), (3, 1), (5, 1), (4, -1))
 
 
 def _nodal_table(model: StructureModel, shapes: np.ndarray, nodes: np.ndarray) -> np.ndarray:
@@ -230,11 +284,54 @@ def _nodal_table(model: StructureModel, shapes: np.ndarray, nodes: np.ndarray) -
     full_to_free = -np.ones(6 * model.coords.shape[0], dtype=np.int64)
     full_to_free[model.free] = np.arange(model.free.size)
     out = np.zeros((nodes.size, 6, shapes.shape[1]))
-    for ch, (comp, sign) in enumerate(((0, 1), (1, 1), (2, 1), (3, 1), (5, 1), (4, -1))):
+    for ch, (comp, sign) in enumerate(_CHANNEL_DOF):
         idx = full_to_free[6 * nodes + comp]
         ok = idx >= 0
         out[ok, ch] = sign * shapes[idx[ok]]
     return out
+
+
+def _rail_residual(model: StructureModel, lu, shapes: np.ndarray, omega: np.ndarray, lines: np.ndarray,
+                   chunk: int = 64) -> np.ndarray:
+    """The rail residual blocks (``ModalBasis.rail_residual``) of every element of every
+    line. Each table channel of :data:`RESIDUAL_CHANNELS` reads one DOF with a sign, so
+    its unit load is that signed DOF vector; R = K⁻¹ E − Φ Ω⁻² Φᵀ E per node, a chunk of
+    consecutive nodes at a time (one node of overlap), and the blocks of neighbouring
+    nodes from Eᵀ R, Rᵀ M R and Rᵀ C R."""
+    full_to_free = -np.ones(6 * model.coords.shape[0], dtype=np.int64)
+    full_to_free[model.free] = np.arange(model.free.size)
+    chans = (1, 4, 2, 5)  # per node: u_y, u_y', u_z, u_z'
+    order = [0, 1, 4, 5, 2, 3, 6, 7]  # (node e: y y' z z', node e+1: ...) -> block order
+    n_lines, n_x = lines.shape
+    out = np.zeros((n_lines, n_x - 1, 3, 8, 8))
+    inv_w2 = 1.0 / omega**2
+    for li in range(n_lines):
+        a0 = 0
+        while a0 < n_x - 1:
+            a1 = min(a0 + chunk, n_x - 1)  # elements a0 .. a1-1 use nodes a0 .. a1
+            nodes = np.asarray(lines[li][a0:a1 + 1])
+            idx, sgn = [], []
+            for nd in nodes:
+                for ch in chans:
+                    comp, sign = _CHANNEL_DOF[ch]
+                    idx.append(full_to_free[6 * int(nd) + comp])
+                    sgn.append(float(sign))
+            idx, sgn = np.array(idx), np.array(sgn)
+            E = np.zeros((model.n_dofs, idx.size))
+            ok = idx >= 0
+            E[idx[ok], np.flatnonzero(ok)] = sgn[ok]
+            R = lu.solve(E) - shapes @ (inv_w2[:, None] * (shapes.T @ E))
+            R[:, ~ok] = 0.0
+            G0 = E.T @ R
+            G1 = R.T @ (model.M @ R)
+            Gc = R.T @ (model.C @ R)
+            for e in range(a1 - a0):
+                sel = np.arange(4 * e, 4 * e + 8)[order]
+                for j, G in enumerate((G0, G1, Gc)):
+                    out[li, a0 + e, j] = G[np.ix_(sel, sel)]
+            a0 = a1
+    # symmetric by construction up to round-off
+    return 0.5 * (out + np.swapaxes(out, -1, -2))
 
 
 def basis_from_model(
@@ -246,6 +343,7 @@ def basis_from_model(
     line_x: np.ndarray | None = None,
     project_damping: bool = True,
     static_correction: bool = True,
+    rail_residual: bool = True,
 ) -> ModalBasis:
     """Modal basis of an assembled model up to ``cutoff_Hz``.
 
@@ -266,6 +364,10 @@ def basis_from_model(
     static_correction
         Also compute ``midspan_residual`` (mode-acceleration recovery of the midspan
         vertical displacement; one sparse factorisation of K).
+    rail_residual
+        Also compute ``rail_residual`` (what the truncated modes leave out of the rails'
+        point receptance, for the residual rail oscillator under each wheel) along the
+        tabulated lines.
     """
     import scipy.sparse.linalg as sla
 
@@ -291,14 +393,17 @@ def basis_from_model(
         zeta = zeta + np.diag(Cm) / (2 * omega)
     table = np.stack([_nodal_table(model, shapes, np.asarray(row)) for row in lines])
     mid = _nodal_table(model, shapes, model.midspan_nodes)[:, :4]
-    residual = None
+    residual = rail_res = None
+    lu = sla.splu(model.K.tocsc()) if (static_correction or rail_residual) else None
     if static_correction:
         idx = np.array([model.dof_index(int(nm), 2) for nm in model.midspan_nodes])
         E = np.zeros((model.n_dofs, idx.size))
         E[idx, np.arange(idx.size)] = 1.0
-        G = sla.splu(model.K.tocsc()).solve(E)
+        G = lu.solve(E)
         R = G - shapes @ (shapes[idx].T / omega[:, None] ** 2)
         residual = np.stack([_nodal_table(model, R, np.asarray(row)) for row in lines])
+    if rail_residual:
+        rail_res = _rail_residual(model, lu, shapes, omega, np.asarray(lines))
     return ModalBasis(
         freqs,
         zeta,
@@ -308,6 +413,7 @@ def basis_from_model(
         model.coords[model.midspan_nodes, 0].copy(),
         dmat,
         residual,
+        rail_res,
         {"cutoff_Hz": cutoff_Hz, "n_dofs": model.n_dofs, "variant": model.variant},
     )
 

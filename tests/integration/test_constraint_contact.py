@@ -97,6 +97,14 @@ def test_no_wheel_is_released_on_smooth_track(rigid_runs):
     assert tc.engaged.all()
 
 
+def test_constraint_form_with_residual_oscillators_is_refused_before_solving():
+    from railbridge.config import ConfigError
+    from railbridge.simulate import build
+
+    with pytest.raises(ConfigError, match="rail_residual"):
+        build(_scenario("constraint", bridge="viaduct_22x25", structure={"spans": 2}))
+
+
 def test_multipliers_carry_the_tread_loads(rigid_runs):
     # the multiplier is the tread's normal force: its vertical share N cos γ plus the
     # (small) vertical creep component is the reported Q; γ ≈ 0.05 rad on the tread
@@ -111,8 +119,10 @@ def test_q_time_histories_agree_over_two_flexible_spans():
     # Issue 6 on a flexible structure: the wagon over the first two spans of the
     # viaduct, smooth track, 80 km/h; same metric, within 5 %. Measured 0.028 % (the
     # Hertz Q varies by 1.15 % of Q0 here; the midspan deflections agree to 1.1e-7 m).
-    rh, _ = _run(_scenario("hertz", bridge="viaduct_22x25", structure={"spans": 2}))
-    rc, tc = _run(_scenario("constraint", bridge="viaduct_22x25", structure={"spans": 2}))
+    # Both without the residual rail oscillators, which the constraint form does not take.
+    structure = {"spans": 2, "rail_residual": False}
+    rh, _ = _run(_scenario("hertz", bridge="viaduct_22x25", structure=structure))
+    rc, tc = _run(_scenario("constraint", bridge="viaduct_22x25", structure=structure))
     assert rh.status == "ok" and rc.status == "ok"
     dq = np.abs(rc.channels["Q"] - rh.channels["Q"]) / rh.static_load
     assert dq.max() < 0.05

@@ -6,7 +6,7 @@ equations balance and each wheel carries its static share; the structure starts 
 the rates of the moving static state (with their damping force in the balance), and
 each wheelset spins at V over its loaded rolling radius. References: the static equilibrium itself
 (Ω² q = Q_modal, wheel loads = static shares from the vehicle data) and, for the
-start, the same crossing a few milliseconds later on smooth track."""
+start, the same crossing in steady state on smooth track."""
 
 from __future__ import annotations
 
@@ -37,13 +37,27 @@ def test_static_state_balances_modal_equations_and_wheel_loads():
     sd = m.mbs.systemData
     q = np.asarray(sd.GetODE2Coordinates(exu.ConfigurationType.Initial))[m.element_index]
     q_t = np.asarray(sd.GetODE2Coordinates_t(exu.ConfigurationType.Initial))[m.element_index]
+    nb = el.n_coordinates - el.n_modes - el.n_residual
+    nr = nb + el.n_modes
+    assert el.n_residual > 0
+    # The lateral residual oscillators have rates of the moving state (the lateral
+    # flexibility changes from sleeper to mid-bay: measured 0.17 mm/s at 80 km/h) that the
+    # rigid wheelset cannot follow on both rails: real lateral creep (measured 137 N per
+    # wheel, 1e-3 of Q0) that no static state balances, the sleeper-passing excitation.
+    # The balance is checked without those rates; the creep they add, as an upper bound.
+    full = el.evaluate(q, q_t).copy()
+    q_t = q_t.copy()
+    q_t[nr::2] = 0.0
     Q = el.evaluate(q, q_t).copy()
-    nb = el.n_coordinates - el.n_modes
+    assert np.abs(full - Q).max() < 2e-3 * el.wheels[:, 2].max()
     b = m.basis
     # the moving static state: Ω² q + D q̇ = Q_modal, so every modal acceleration is zero at t = 0
-    modal = b.omega**2 * q[nb:] + 2 * b.damping_ratio * b.omega * q_t[nb:] - Q[nb:]
-    assert np.abs(modal).max() < 1e-5 * np.abs(Q[nb:]).max()
-    assert np.abs(q_t[nb:]).max() > 0  # the deflection bowls travel with the wheels
+    modal = b.omega**2 * q[nb:nr] + 2 * b.damping_ratio * b.omega * q_t[nb:nr] - Q[nb:nr]
+    assert np.abs(modal).max() < 1e-5 * np.abs(Q[nb:nr]).max()
+    assert np.abs(q_t[nb:nr]).max() > 0  # the deflection bowls travel with the wheels
+    # the residual rail oscillators balance too (the element holds their springs and
+    # dampers), up to their own damping force of the removed lateral rates (measured 5 N)
+    assert np.abs(Q[nr:]).max() < 1e-4 * el.wheels[:, 2].max()
     # each wheelset spins at V / r_rolling: no longitudinal creep force at the start
     assert np.abs(el.wheels[:, 0]).max() < 1e-6 * el.wheels[:, 2].max()
     # every wheel its static share (issue 6: within 0.5 %; measured 1e-6 after the solve)
@@ -51,12 +65,71 @@ def test_static_state_balances_modal_equations_and_wheel_loads():
 
 
 def test_crossing_starts_without_transient_on_smooth_track():
+    """On smooth track the wheel loads vary only with the sleeper passing (the residual
+    rail oscillators feel the rail's flexibility change from sleeper to mid-bay: 37 Hz at
+    80 km/h over 0.6 m, measured ±0.85 % of Q0 in steady state). The start adds nothing
+    beyond that: the first 20 ms stay below the steady amplitude (measured 0.61 %), and
+    the whole run within the issue's 1 % of Q0 (measured 0.96 %, 0.02–0.1 s, while the
+    oscillators settle from the quasi-static start into their forced response)."""
     from railbridge.simulate import simulate
 
     def short(model):
-        model.end_time = 0.02
+        model.end_time = 0.2
 
     res = simulate(_smooth_quick(), progress=False, on_model=short)
     assert res.status == "ok"
-    ratio = res.channels["Q"] / res.static_load
-    assert np.max(np.abs(ratio - 1)) < 0.005, np.max(np.abs(ratio - 1))
+    dev = np.max(np.abs(res.channels["Q"] / res.static_load - 1), axis=1)
+    start, steady = dev[res.time < 0.02].max(), dev[res.time >= 0.1].max()
+    assert start < steady, (start, steady)
+    assert dev.max() < 0.01, dev.max()
+
+
+def test_static_rail_deflection_under_a_wagon_is_near_the_finite_element_one():
+    """Modes + residual oscillators give the rails' static deflection under a wagon's
+    wheels close to what the finite-element model gives for the same wheel forces (K⁻¹
+    of their consistent nodal loads), on plain track where the 30 Hz modes alone give
+    almost none of it. Measured −4.1 to −4.4 %: the oscillators leave out the coupling
+    between wheels through the truncated modes, and under a bogie the neighbouring
+    axle (1.8 m) adds +5 % of the own-wheel residual flexibility (vertical; the other
+    rail 0.1–0.3 %). The bound, 6 %, is that measured omission with its margin, not a
+    tolerance of the method."""
+    import scipy.sparse.linalg as sla
+
+    from railbridge.simulate import build, structure_data
+    from railbridge.structure.model import build_model
+    from railbridge.structure.reduction import hermite_weights
+
+    for start in (10.0,):  # the wagon's front 10 m before the bridge, all on plain track
+        sc = _smooth_quick()
+        sc = dataclasses.replace(sc, train=("gondola_loaded",),
+                                 structure=dataclasses.replace(sc.structure, start_before_bridge=start))
+        m = build(sc)
+        el = m.element
+        sd = m.mbs.systemData
+        q = np.asarray(sd.GetODE2Coordinates(exu.ConfigurationType.Initial))[m.element_index]
+        el.evaluate(q, 0 * q)
+        bridge, track = structure_data(sc)
+        fe = build_model(bridge, track, sc.structure.variant)
+        f = np.zeros(fe.n_dofs)
+        for iw in range(el.wheels.shape[0]):
+            line, x = iw % 2, el.rail_state[iw, 3]
+            e, xi, h, _ = m.basis.locate(line, np.array([x]))
+            n1, n2, n3, n4 = (float(w[0]) for w in hermite_weights(xi, h)[:4])
+            a, b_ = fe.rail_nodes[line][e[0]:e[0] + 2]
+            # the wheel's force on the rail, −F, at its axis: vertical and lateral
+            for comp, slope, sgn, F in ((2, 4, -1.0, -el.wheels[iw, 2]), (1, 5, 1.0, -el.wheels[iw, 1])):
+                for node, wu, ws in ((a, n1, n2), (b_, n3, n4)):
+                    f[fe.dof_index(int(node), comp)] += wu * F
+                    f[fe.dof_index(int(node), slope)] += sgn * ws * F
+        u = sla.spsolve(fe.K.tocsc(), f)
+        for iw in range(el.wheels.shape[0]):
+            line, x = iw % 2, el.rail_state[iw, 3]
+            e, xi, h, _ = m.basis.locate(line, np.array([x]))
+            n1, n2, n3, n4 = (float(w[0]) for w in hermite_weights(xi, h)[:4])
+            a, b_ = fe.rail_nodes[line][e[0]:e[0] + 2]
+            w_fe = (n1 * u[fe.dof_index(int(a), 2)] - n2 * u[fe.dof_index(int(a), 4)]
+                    + n3 * u[fe.dof_index(int(b_), 2)] - n4 * u[fe.dof_index(int(b_), 4)])
+            # rail_state holds the rail's vertical position under the wheel (modes + residual)
+            modes_only = el.rail_state[iw, 1] - q[-el.n_residual + 2 * iw + 1]
+            assert abs(modes_only / w_fe) < 0.05  # the modes alone: the plain track is rigid
+            assert el.rail_state[iw, 1] == pytest.approx(w_fe, rel=0.06), (start, iw)

@@ -33,12 +33,13 @@ def _perturbed_state(model, seed=1):
     q = np.asarray(sd.GetODE2Coordinates())[model.element_index].copy()
     q_t = np.asarray(sd.GetODE2Coordinates_t())[model.element_index].copy()
     rng = np.random.default_rng(seed)
-    nb = el.n_coordinates - el.n_modes
+    nb = el.n_coordinates - el.n_modes - el.n_residual
+    ns = el.n_coordinates - nb  # modal coordinates, then the residual rail oscillators
     scale = np.tile([1.0, 1.0, 0.1, 1e-2, 1e-2, 1e-2], nb // 6)
     q[:nb] += rng.normal(0.0, 1e-4, nb) * scale
     q_t[:nb] += rng.normal(0.0, 1e-2, nb)
-    q[nb:] *= 1.0 + 0.1 * rng.normal(size=el.n_modes)
-    q_t[nb:] += rng.normal(0.0, 1e-4, el.n_modes)
+    q[nb:] *= 1.0 + 0.1 * rng.normal(size=ns)
+    q_t[nb:] += rng.normal(0.0, 1e-4, ns)
     return q, q_t
 
 
@@ -48,7 +49,9 @@ def test_structured_jacobian_matches_central_differences_of_the_residual(quick_m
     assert np.all(el.evaluate(q, q_t)[2:6 * len(quick_model.axle_ids):6] > 0)  # every wheelset loaded
     K, D = (a.copy() for a in el.jacobian(q, q_t))
     n = el.n_coordinates
-    nb = n - el.n_modes
+    nb = n - el.n_modes - el.n_residual
+    nr = nb + el.n_modes
+    assert el.n_residual > 0  # the default run has the residual rail oscillators
     Kn = np.zeros((n, n))
     Dn = np.zeros((n, n))
     for j in range(n):
@@ -57,8 +60,8 @@ def test_structured_jacobian_matches_central_differences_of_the_residual(quick_m
         Kn[:, j] = (el.evaluate(q + e, q_t).copy() - el.evaluate(q - e, q_t)) / 2e-8
         e[j] = 1e-5
         Dn[:, j] = (el.evaluate(q, q_t + e).copy() - el.evaluate(q, q_t - e)) / 2e-5
-    blocks = {"wheelset-wheelset": (slice(0, nb), slice(0, nb)), "wheelset-modes": (slice(0, nb), slice(nb, n)),
-              "modes-wheelset": (slice(nb, n), slice(0, nb)), "modes-modes": (slice(nb, n), slice(nb, n))}
+    parts = {"wheelset": slice(0, nb), "modes": slice(nb, nr), "residual": slice(nr, n)}
+    blocks = {f"{a}-{b}": (ra, cb) for a, ra in parts.items() for b, cb in parts.items()}
     for name, (r, c) in blocks.items():
         for mine, ref, what in ((K, Kn, "dQ/dq"), (D, Dn, "dQ/dq_t")):
             scale = np.abs(ref[r, c]).max()

@@ -1,0 +1,109 @@
+"""The residual rail oscillator: what a truncated modal basis leaves out of the rails'
+point receptance (``ModalBasis.rail_residual``, modal truncation augmentation; Dickens,
+Nakagawa & Wittbrodt, Comput. Struct. 62, 1997).
+
+The reference is the assembled finite-element model itself, solved directly: its static
+flexibility K⁻¹ and its harmonic receptance (K − ω²M + iωC)⁻¹ for the consistent load
+of a unit force at a rail point between two nodes (the Hermite weights of the rail
+element). The modes are mass-normalised with Exudyn's modal damping (2ζω plus the
+projected pad and ballast damping Φᵀ C Φ).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+import scipy.sparse.linalg as sla
+
+from railbridge.config import load
+from railbridge.paths import models_dir, resolve_data_file
+from railbridge.structure.model import build_model
+from railbridge.structure.reduction import basis_from_model, hermite_weights
+
+
+@pytest.fixture(scope="module")
+def piece():
+    """One span on its bearings (no piers) with 10 m of plain track either side."""
+    bridge = load(models_dir() / "bridges" / "viaduct_22x25.toml")
+    track = load(resolve_data_file(bridge.track, "tracks"))
+    one = dataclasses.replace(bridge, spans=dataclasses.replace(bridge.spans, count=1),
+                              piers=dataclasses.replace(bridge.piers, heights=()))
+    track = dataclasses.replace(track, approach_before=10.0, approach_after=10.0)
+    model = build_model(one, track, "full")
+    basis = basis_from_model(model, 30.0, bridge.modal.damping_ratio)
+    return model, basis
+
+
+def _load_vector(model, basis, line, x, comp):
+    """The consistent nodal load of a unit force in direction ``comp`` (1 y, 2 z) at
+    ``x`` on ``line``: Hermite weights on the (u, u') DOFs of the element's two nodes."""
+    e, xi, h, _ = basis.locate(line, np.array([x]))
+    n1, n2, n3, n4 = (float(w[0]) for w in hermite_weights(xi, h)[:4])
+    nodes = model.rail_nodes[line][e[0]:e[0] + 2]
+    slope = (5, 1) if comp == 1 else (4, -1)  # u_y' = θ_z, u_z' = −θ_y
+    f = np.zeros(model.n_dofs)
+    for node, wu, ws in ((nodes[0], n1, n2), (nodes[1], n3, n4)):
+        f[model.dof_index(int(node), comp)] += wu
+        f[model.dof_index(int(node), slope[0])] += slope[1] * ws
+    return f
+
+
+# a point on the approach track and one near the span's midspan, both between sleepers
+POINTS = [(0, -5.3), (1, 12.8)]
+
+
+@pytest.mark.parametrize("line,x", POINTS)
+def test_static_flexibility_of_modes_plus_residual_is_the_fe_flexibility(piece, line, x):
+    model, basis = piece
+    lu = sla.splu(model.K.tocsc())
+    K_r, _, _ = basis.rail_residual_at(line, x)
+    phi = basis.at(line, np.array([x]))[0]  # (4, n_modes)
+    for a, comp in enumerate((1, 2)):
+        f = _load_vector(model, basis, line, x, comp)
+        full = f @ lu.solve(f)
+        modal = float(np.sum(phi[comp] ** 2 / basis.omega**2))
+        residual = np.linalg.inv(K_r)[a, a]
+        # the modes alone miss a large part (the track's own modes lie above 30 Hz) ...
+        assert modal < 0.9 * full
+        # ... and the residual restores the finite-element flexibility (round-off only)
+        assert modal + residual == pytest.approx(full, rel=1e-8)
+
+
+def _receptance_errors(model, basis, line, x, comp, freqs):
+    """|H| relative errors of the modes alone and of the modes plus residual oscillator
+    against the direct harmonic solution, at each frequency."""
+    a = comp - 1
+    f = _load_vector(model, basis, line, x, comp)
+    phi = basis.at(line, np.array([x]))[0][comp]
+    K_r, M_r, C_r = basis.rail_residual_at(line, x)
+    D = basis.damping_matrix
+    W2 = np.diag(basis.omega**2)
+    err_modal, err_res = [], []
+    for fr in freqs:
+        om = 2 * np.pi * fr
+        A = (model.K - om**2 * model.M + 1j * om * model.C).tocsc()
+        h_full = f @ sla.spsolve(A, f.astype(complex))
+        h_modal = phi @ np.linalg.solve(W2 - om**2 * np.eye(W2.shape[0]) + 1j * om * D, phi)
+        h_res = np.linalg.inv(K_r - om**2 * M_r + 1j * om * C_r)[a, a]
+        err_modal.append(abs(abs(h_modal) / abs(h_full) - 1))
+        err_res.append(abs(abs(h_modal + h_res) / abs(h_full) - 1))
+    return np.array(err_modal), np.array(err_res)
+
+
+@pytest.mark.parametrize("line,x", POINTS)
+@pytest.mark.parametrize("comp", [1, 2])
+def test_point_receptance_with_residual_oscillator(piece, line, x, comp):
+    """Up to 40 Hz (irregularity wavelengths ≥ 3 m at 120 km/h reach 11 Hz) the modes
+    plus oscillator follow the finite-element receptance |H| within 15 % (measured:
+    0–13.6 %, the largest lateral at 40 Hz); the modes alone miss 26–100 % of it (the
+    vertical receptance of the plain track entirely). Above, the oscillator's single
+    resonance (62 Hz lateral, 70 Hz vertical) overshoots the track's broad one:
+    measured 1.8–1.9× lateral at 60 Hz, 1.4× vertical, 1.6× both at 80 Hz, and
+    1.2–1.4× at 100 Hz. That band carries the wheelset's bounce on the track; the
+    coupled convergence benchmark measures what it does to the wheel forces."""
+    model, basis = piece
+    err_modal, err_res = _receptance_errors(model, basis, line, x, comp, [0.0, 10.0, 20.0, 30.0, 40.0])
+    assert err_res.max() < 0.15
+    assert err_modal[-1] > 0.8
