@@ -14,7 +14,10 @@ coordinates q: at stations x along each rail the displacement is Φ(x) q
 scale s for visibility; sleepers, ballast and deck follow the mean of the two rails.
 So that the wheels stay on the drawn rails, every vehicle body is drawn moved by
 (s − 1) times the mean rail displacement under it; relative motions between the bodies
-(suspension travel, wheelset shift, roll) are drawn at true scale.
+(suspension travel, wheelset shift, roll) are drawn at true scale. The residual rail
+oscillator of each wheel (:mod:`railbridge.assembly.wheel_rail`), whose displacement is
+known at its wheel only, is drawn as a raised-cosine bowl of half-width
+:data:`RESIDUAL_BOWL` around the wheel (an illustrative shape, exact at the wheel).
 
 The shapes are schematic: the rails, sleepers, deck and piers take their dimensions
 from the track and bridge data where those hold them; the carbody and bogie boxes and
@@ -46,6 +49,10 @@ COLORS = {
     "girder": (0.35, 0.45, 0.55, 1.0), "pier": (0.7, 0.7, 0.67, 1.0), "embankment": (0.45, 0.5, 0.3, 1.0),
 }
 #: Spacing of the drawing stations along the rails [m].
+#: Half-width of the drawn residual-rail bowl around each wheel [m] (illustrative: under
+#: the 1.8 m bogie axle spacing, so neighbouring bowls do not overlap).
+RESIDUAL_BOWL = 0.9
+
 STATION_SPACING = 0.5
 
 
@@ -164,6 +171,12 @@ class CrossingScene:
             self._modal = int(mbs.GetNodeODE2Index(model.structure.node)) + np.arange(model.structure.n_modes)
             # (line, station, (u_y, u_z), mode), float32: evaluated once, sliced per frame
             self._phi = np.stack([basis.at(line, self._stations)[:, 1:3, :] for line in (0, 1)]).astype(np.float32)
+        el = model.element
+        n_res = getattr(el, "n_residual", 0)
+        gi = np.asarray(model.element_index)
+        self._res = gi[-n_res:] if n_res else None
+        self._wheel_x = gi[0:6 * el.ref.shape[0]:6]
+        self._wheel_ref = np.asarray(el.ref[:, 0], float)
         self._static = self._static_mesh().to_graphics()
         self._cache_key = None
         self._cache: list = []
@@ -176,15 +189,31 @@ class CrossingScene:
     def _state(self, mbs) -> np.ndarray:
         return np.asarray(mbs.systemData.GetODE2Coordinates(configuration=self._exu.ConfigurationType.Visualization))
 
+    def residual_bowls(self, q: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """The residual rail oscillators' displacement (u_y, u_z) [m] drawn along each
+        rail at ``x``: (2, n, 2), zero without them (module docstring)."""
+        x = np.asarray(x, float)
+        out = np.zeros((2, x.size, 2))
+        if self._res is None:
+            return out
+        d = np.asarray(q[self._res], float).reshape(-1, 2, 2)  # (wheelset, rail, (y, z))
+        xw = self._wheel_ref + np.asarray(q[self._wheel_x], float)
+        for i, xi in enumerate(xw):
+            r = np.abs(x - xi) / RESIDUAL_BOWL
+            w = np.where(r < 1.0, 0.5 * (1.0 + np.cos(np.pi * np.minimum(r, 1.0))), 0.0)
+            out += w[None, :, None] * d[i][:, None, :]
+        return out
+
     def rail_displacement(self, q: np.ndarray, x: np.ndarray) -> np.ndarray:
         """True (unscaled) displacement (u_y, u_z) [m] of the track centre line, the mean
-        of both rails, at ``x`` [m] for the state ``q``; shape (n, 2)."""
+        of both rails (modes and residual bowls), at ``x`` [m] for the state ``q``;
+        shape (n, 2)."""
         x = np.asarray(x, float)
         if self._phi is None:
             return np.zeros((x.size, 2))
         qb = q[self._modal]
         phi = [self.model.basis.at(line, x)[:, 1:3, :] for line in (0, 1)]
-        return 0.5 * ((phi[0] + phi[1]) @ qb)
+        return 0.5 * ((phi[0] + phi[1]) @ qb + self.residual_bowls(q, x).sum(axis=0))
 
     def body_positions(self, q: np.ndarray) -> np.ndarray:
         """Global positions of the train bodies' centres of gravity [m], (n_bodies, 3),
@@ -238,7 +267,7 @@ class CrossingScene:
             return merge([])
         if self._phi is not None:
             qb = q[self._modal].astype(np.float32)
-            rails = s * (self._phi[:, sel] @ qb).astype(float)  # (2, n, 2)
+            rails = s * ((self._phi[:, sel] @ qb).astype(float) + self.residual_bowls(q, x))  # (2, n, 2)
         else:
             rails = np.zeros((2, x.size, 2))
         centre = rails.mean(axis=0)
