@@ -611,9 +611,17 @@ def _build_element_kernel():
                     continue
                 # the residual oscillator d = (d_y, d_z): it enters the wheel as local
                 # inputs 12, 13 (and its rates as 18, 19), and its rows carry −(f_y, f_z)
-                # − K_r d − C_r ḋ (K_r's dependence on the wheel's x is left out)
+                # − K_r(x) d − C_r(x) ḋ (their x-derivative by a forward difference)
+                residual_oscillator(rail_x, rail_res, k, px + steps[0], kr, 0)
+                residual_oscillator(rail_x, rail_res, k, px + steps[0], cr, 2)
+                for a in range(2):
+                    K[ir + a, o] -= (kr[a, 0] * q[ir] + kr[a, 1] * q[ir + 1]
+                                     + cr[a, 0] * q_t[ir] + cr[a, 1] * q_t[ir + 1]) / steps[0]
                 residual_oscillator(rail_x, rail_res, k, px, kr, 0)
                 residual_oscillator(rail_x, rail_res, k, px, cr, 2)
+                for a in range(2):
+                    K[ir + a, o] += (kr[a, 0] * q[ir] + kr[a, 1] * q[ir + 1]
+                                     + cr[a, 0] * q_t[ir] + cr[a, 1] * q_t[ir + 1]) / steps[0]
                 for r in range(6):
                     for b in range(2):
                         K[o + r, ir + b] += J[r, 12 + b]
