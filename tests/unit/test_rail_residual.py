@@ -107,3 +107,14 @@ def test_point_receptance_with_residual_oscillator(piece, line, x, comp):
     err_modal, err_res = _receptance_errors(model, basis, line, x, comp, [0.0, 10.0, 20.0, 30.0, 40.0])
     assert err_res.max() < 0.15
     assert err_modal[-1] > 0.8
+
+
+def test_truncated_basis_has_no_rail_residual(piece):
+    # ModalBasis.truncated cannot carry the damping block over exactly (it would need the
+    # coupling of the dropped modes with the residual through C), so it drops it rather
+    # than hand a coupled run an inconsistent oscillator
+    _, basis = piece
+    assert basis.rail_residual is not None
+    assert basis.truncated(20.0).rail_residual is None
+    k, m, c = basis.truncated(20.0).rail_residual_at(0, 0.0)
+    assert not k.any() and not m.any() and not c.any()
