@@ -12,15 +12,19 @@ Pipeline (:func:`simulate`):
    carbody held at the scenario speed.
 4. **Contact**: contact tables for each wheel radius (cached), the irregularity profile
    over the whole modelled track, the wheel–rail element
-   (:mod:`railbridge.assembly.wheel_rail`). With ``contact.normal_coupling =
+   (:mod:`railbridge.assembly.wheel_rail`) with a residual rail oscillator under every
+   wheel for the track flexibility the truncated modes leave out
+   (``structure.rail_residual``, default on). With ``contact.normal_coupling =
    "constraint"`` the treads are then coupled by constraint equations instead of Hertz
    (:mod:`railbridge.assembly.constraint_contact`; applied after the pre-load, which it
    lifts to zero tread approach).
 5. **Static pre-load**: each wheelset is lowered by its Hertz approach under its static
    wheel load (:func:`railbridge.contact.wheelset.loaded_contact`) plus the static
-   deflection of the rails under the train (modal static solution q = Ω⁻²Φᵀ F of the
-   static wheel loads, iterated once), and its bogie and carbody follow by the mean of
-   their supports, so the run starts in equilibrium (no start-up transient).
+   deflection of the rails under the train (Newton on wheelset heights, modal and
+   residual coordinates under every wheel's actual force vector), started with the
+   rates of the moving static state and each wheelset spinning at V over its rolling
+   radius in the deflected state; bogies and carbodies follow by the mean of their
+   supports, so the run starts in equilibrium (no start-up transient).
 6. **Integration** with HHT-α (the study's Eq. 1) or generalized-α, every output sample
    recorded from the converged state; a run that diverges, lifts a wheel or derails
    stops with that status and keeps its partial results.
