@@ -257,35 +257,30 @@ def build(scenario: Scenario) -> Model:
     # static pre-load (step 5)
     static_axle = np.array([w.static_axle_load for w in ws_handles])
     q_wheel = static_axle / 2
-    approach, rolling = {}, {}
+    approach = {}
     for r in radii:
         for wheel_load in sorted({float(q) for q, rr in zip(q_wheel, r0, strict=True) if rr == r}):
             lc = loaded_contact(geometries[r], 0.0, wheel_load)
             if not lc.get("converged", True) or not math.isfinite(lc["h"]):
                 raise RuntimeError(f"static contact of a wheel with load {wheel_load:.0f} N did not converge")
             approach[(r, wheel_load)] = lc["h"]
-            # rolling radius of the loaded contact: the spin that rolls without longitudinal slip
-            rolling[(r, wheel_load)] = float(np.mean([max(side, key=lambda p: p.normal_force).rolling_radius
-                                                      for side in (lc["left"], lc["right"])]))
     h_ws = np.array([approach[(rr, float(q))] for rr, q in zip(r0, q_wheel, strict=True)])
-    # each wheelset spins at V / r_rolling (build_train starts it at V / r0: the difference is a
-    # longitudinal creepage of ~1e-3 whose creep forces, ~10 kN per wheel, would brake the
-    # wheelsets and shake the structure at the start)
-    for w, rr, q in zip(ws_handles, r0, q_wheel, strict=True):
-        iv = list(mbs.GetNodeParameter(w.node, "initialVelocities"))
-        iv[4] = V / rolling[(rr, float(q))]
-        mbs.SetNodeParameter(w.node, "initialVelocities", iv)
-    q_static = None
+    ws_nodes = [w.node for w in ws_handles]
+    q_static = np.zeros(0)
     if basis is not None:
         # modal static solution under the static wheel loads (downward on each rail)
         # vertical mode shapes under every wheel, (2 lines, n_ws, n_modes)
         phi_z = np.stack([basis.at(line, ref[:, 0])[:, 2, :] for line in (0, 1)])
-        q_static = -(phi_z * q_wheel[None, :, None]).sum(axis=(0, 1)) / basis.omega**2
-        h_ws += (phi_z @ q_static).mean(axis=0)
-        ws_nodes = [w.node for w in ws_handles]
-        x_wheelsets = ref[:, 0] + np.array([mbs.GetNodeParameter(n, "initialCoordinates")[0] for n in ws_nodes])
+        q_modal = -(phi_z * q_wheel[None, :, None]).sum(axis=(0, 1)) / basis.omega**2
+        h_ws += (phi_z @ q_modal).mean(axis=0)
         # the structure's unknowns: modal coordinates, then the residual oscillators (if any)
-        q_static = np.concatenate([q_static, np.zeros(element.n_residual)])
+        q_static = np.concatenate([q_modal, np.zeros(element.n_residual)])
+    # each wheelset spins at V over its rolling radius (build_train starts it at V / r0: the
+    # difference is a longitudinal creepage of ~1e-3 whose creep forces, ~10 kN per wheel,
+    # would brake the wheelsets and shake the structure at the start)
+    spin = _rolling_spin(element, mbs, ws_nodes, q_static, h_ws, V)
+    if basis is not None:
+        x_wheelsets = ref[:, 0] + np.array([mbs.GetNodeParameter(n, "initialCoordinates")[0] for n in ws_nodes])
         q_static, h_ws = _static_structure(element, mbs, ws_nodes, basis, q_static, h_ws, static_axle)
         spin = _rolling_spin(element, mbs, ws_nodes, q_static, h_ws, V)
         # the moving static state: its rates V d/dx (no start-up transient of the deflection
@@ -323,11 +318,10 @@ def build(scenario: Scenario) -> Model:
         if residual_node is not None:
             mbs.SetNodeParameter(residual_node, "initialCoordinates", list(q_static[nm:]))
             mbs.SetNodeParameter(residual_node, "initialCoordinates_t", list(q_static_t[nm:]))
-    nodes = [w.node for w in ws_handles]
-    add_wheel_rail_element(mbs, element, nodes, structure.node if structure is not None else None,
+    add_wheel_rail_element(mbs, element, ws_nodes, structure.node if structure is not None else None,
                            residual_node=residual_node)
     mbs.Assemble()
-    index = np.concatenate([np.arange(6) + mbs.GetNodeODE2Index(n) for n in nodes] + (
+    index = np.concatenate([np.arange(6) + mbs.GetNodeODE2Index(n) for n in ws_nodes] + (
         [mbs.GetNodeODE2Index(structure.node) + np.arange(structure.n_modes)] if structure is not None else []) + (
         [mbs.GetNodeODE2Index(residual_node) + np.arange(element.n_residual)] if residual_node is not None else []))
 
