@@ -38,14 +38,10 @@ import numpy as np
 
 from railbridge.structure.model import StructureModel
 
-__all__ = ["ModalBasis", "basis_from_model", "hermite_weights", "modal_basis"]
+__all__ = ["ModalBasis", "basis_from_model", "hermite_weights", "modal_basis", "rail_load_vector"]
 
 #: Bump when the model assembly or the basis layout changes meaning (cache key).
 BASIS_VERSION = 3
-
-#: Table channels of the rail residual blocks, in block order: (u_y, u_y') at node e,
-#: (u_y, u_y') at node e + 1, then the same for u_z (``rail_residual`` in ModalBasis).
-RESIDUAL_CHANNELS = (1, 4, 1, 4, 2, 5, 2, 5)
 
 
 def hermite_weights(xi: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -97,8 +93,8 @@ class ModalBasis:
     rail_residual
         ``(n_lines, n_x − 1, 3, 8, 8)`` or ``None``: what the truncated modes leave out
         of the rails' point receptance, per rail element e (nodes e, e + 1) as three
-        8 × 8 blocks over the Hermite DOFs (u_y, u_y', u_y, u_y', u_z, u_z', u_z, u_z')
-        of the two nodes (:data:`RESIDUAL_CHANNELS`): the residual flexibility
+        8 × 8 blocks over the Hermite DOFs of the two nodes, in the order (u_y, u_y') at
+        node e, (u_y, u_y') at node e + 1, then the same for u_z: the residual flexibility
         G0 = Eᵀ R [m/N], its second moment G1 = Rᵀ M R [m²/N² kg] and its damping
         Gc = Rᵀ C R [m²/N² N s/m], with R = K⁻¹ E − Φ Ω⁻² Φᵀ E the static response
         outside the modes to unit loads E on those DOFs (modal truncation
@@ -163,13 +159,7 @@ class ModalBasis:
 
     def locate(self, line: int, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Element index, ξ, h and an on-rail mask for points ``x`` [m] on ``line``."""
-        xn = self.x[line]
-        x = np.asarray(x, float)
-        on = (x >= xn[0]) & (x <= xn[-1])
-        e = np.clip(np.searchsorted(xn, x, side="right") - 1, 0, xn.size - 2)
-        h = xn[e + 1] - xn[e]
-        xi = np.clip((x - xn[e]) / h, 0.0, 1.0)
-        return e, xi, h, on
+        return _locate(self.x[line], x)
 
     def at(self, line: int, x: np.ndarray, derivative: bool = False) -> np.ndarray:
         """Mode shapes at points on a rail.
@@ -275,6 +265,16 @@ class ModalBasis:
         )
 
 
+def _locate(xn: np.ndarray, x) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Element index, ξ, h and an inside mask of points ``x`` on the node chain ``xn``."""
+    x = np.asarray(x, float)
+    on = (x >= xn[0]) & (x <= xn[-1])
+    e = np.clip(np.searchsorted(xn, x, side="right") - 1, 0, xn.size - 2)
+    h = xn[e + 1] - xn[e]
+    xi = np.clip((x - xn[e]) / h, 0.0, 1.0)
+    return e, xi, h, on
+
+
 #: (DOF component, sign) of each table channel (u_x, u_y, u_z, θ_x, θ_z, −θ_y).
 _CHANNEL_DOF = ((0, 1), (1, 1), (2, 1), (3, 1), (5, 1), (4, -1))
 
@@ -291,15 +291,31 @@ def _nodal_table(model: StructureModel, shapes: np.ndarray, nodes: np.ndarray) -
     return out
 
 
+def rail_load_vector(model: StructureModel, line: int, x: float, component: int) -> np.ndarray:
+    """The consistent nodal load ``(n_dofs,)`` of a unit point force in direction
+    ``component`` (1: y, 2: z) at ``x`` [m] on rail ``line``: the rail element's Hermite
+    weights on the (u, u') DOFs of its two nodes (the channels of the rail table). By
+    reciprocity the same vector reads the rail's displacement at x: ``v @ u``."""
+    slope = {1: 4, 2: 5}[component]  # table channels u_y' = θ_z, u_z' = −θ_y
+    e, xi, h, _ = _locate(model.rail_x[line], np.array([float(x)]))
+    n1, n2, n3, n4 = (float(w[0]) for w in hermite_weights(xi, h)[:4])
+    v = np.zeros(model.n_dofs)
+    for node, wu, ws in zip(model.rail_nodes[line][e[0]:e[0] + 2], (n1, n3), (n2, n4), strict=True):
+        for ch, w in ((component, wu), (slope, ws)):
+            comp, sign = _CHANNEL_DOF[ch]
+            i = model.dof_index(int(node), comp)
+            if i >= 0:
+                v[i] += sign * w
+    return v
+
+
 def _rail_residual(model: StructureModel, lu, shapes: np.ndarray, omega: np.ndarray, lines: np.ndarray,
                    chunk: int = 64) -> np.ndarray:
     """The rail residual blocks (``ModalBasis.rail_residual``) of every element of every
-    line. Each table channel of :data:`RESIDUAL_CHANNELS` reads one DOF with a sign, so
+    line. Each table channel (u_y, u_y', u_z, u_z') reads one DOF with a sign, so
     its unit load is that signed DOF vector; R = K⁻¹ E − Φ Ω⁻² Φᵀ E per node, a chunk of
     consecutive nodes at a time (one node of overlap), and the blocks of neighbouring
     nodes from Eᵀ R, Rᵀ M R and Rᵀ C R."""
-    full_to_free = -np.ones(6 * model.coords.shape[0], dtype=np.int64)
-    full_to_free[model.free] = np.arange(model.free.size)
     chans = (1, 4, 2, 5)  # per node: u_y, u_y', u_z, u_z'
     order = [0, 1, 4, 5, 2, 3, 6, 7]  # (node e: y y' z z', node e+1: ...) -> block order
     n_lines, n_x = lines.shape
@@ -314,14 +330,13 @@ def _rail_residual(model: StructureModel, lu, shapes: np.ndarray, omega: np.ndar
             for nd in nodes:
                 for ch in chans:
                     comp, sign = _CHANNEL_DOF[ch]
-                    idx.append(full_to_free[6 * int(nd) + comp])
+                    idx.append(model.dof_index(int(nd), comp))
                     sgn.append(float(sign))
             idx, sgn = np.array(idx), np.array(sgn)
             E = np.zeros((model.n_dofs, idx.size))
             ok = idx >= 0
             E[idx[ok], np.flatnonzero(ok)] = sgn[ok]
-            R = lu.solve(E) - shapes @ (inv_w2[:, None] * (shapes.T @ E))
-            R[:, ~ok] = 0.0
+            R = lu.solve(E) - shapes @ (inv_w2[:, None] * (shapes.T @ E))  # fixed DOFs: zero columns
             G0 = E.T @ R
             G1 = R.T @ (model.M @ R)
             Gc = R.T @ (model.C @ R)

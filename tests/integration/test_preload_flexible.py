@@ -97,39 +97,26 @@ def test_static_rail_deflection_under_a_wagon_is_near_the_finite_element_one():
 
     from railbridge.simulate import build, structure_data
     from railbridge.structure.model import build_model
-    from railbridge.structure.reduction import hermite_weights
+    from railbridge.structure.reduction import rail_load_vector
 
-    for start in (10.0,):  # the wagon's front 10 m before the bridge, all on plain track
-        sc = _smooth_quick()
-        sc = dataclasses.replace(sc, train=("gondola_loaded",),
-                                 structure=dataclasses.replace(sc.structure, start_before_bridge=start))
-        m = build(sc)
-        el = m.element
-        sd = m.mbs.systemData
-        q = np.asarray(sd.GetODE2Coordinates(exu.ConfigurationType.Initial))[m.element_index]
-        el.evaluate(q, 0 * q)
-        bridge, track = structure_data(sc)
-        fe = build_model(bridge, track, sc.structure.variant)
-        f = np.zeros(fe.n_dofs)
-        for iw in range(el.wheels.shape[0]):
-            line, x = iw % 2, el.rail_state[iw, 3]
-            e, xi, h, _ = m.basis.locate(line, np.array([x]))
-            n1, n2, n3, n4 = (float(w[0]) for w in hermite_weights(xi, h)[:4])
-            a, b_ = fe.rail_nodes[line][e[0]:e[0] + 2]
-            # the wheel's force on the rail, −F, at its axis: vertical and lateral
-            for comp, slope, sgn, F in ((2, 4, -1.0, -el.wheels[iw, 2]), (1, 5, 1.0, -el.wheels[iw, 1])):
-                for node, wu, ws in ((a, n1, n2), (b_, n3, n4)):
-                    f[fe.dof_index(int(node), comp)] += wu * F
-                    f[fe.dof_index(int(node), slope)] += sgn * ws * F
-        u = sla.spsolve(fe.K.tocsc(), f)
-        for iw in range(el.wheels.shape[0]):
-            line, x = iw % 2, el.rail_state[iw, 3]
-            e, xi, h, _ = m.basis.locate(line, np.array([x]))
-            n1, n2, n3, n4 = (float(w[0]) for w in hermite_weights(xi, h)[:4])
-            a, b_ = fe.rail_nodes[line][e[0]:e[0] + 2]
-            w_fe = (n1 * u[fe.dof_index(int(a), 2)] - n2 * u[fe.dof_index(int(a), 4)]
-                    + n3 * u[fe.dof_index(int(b_), 2)] - n4 * u[fe.dof_index(int(b_), 4)])
-            # rail_state holds the rail's vertical position under the wheel (modes + residual)
-            modes_only = el.rail_state[iw, 1] - q[-el.n_residual + 2 * iw + 1]
-            assert abs(modes_only / w_fe) < 0.05  # the modes alone: the plain track is rigid
-            assert el.rail_state[iw, 1] == pytest.approx(w_fe, rel=0.06), (start, iw)
+    sc = _smooth_quick()  # the wagon's front 10 m before the bridge, all on plain track
+    sc = dataclasses.replace(sc, train=("gondola_loaded",),
+                             structure=dataclasses.replace(sc.structure, start_before_bridge=10.0))
+    m = build(sc)
+    el = m.element
+    sd = m.mbs.systemData
+    q = np.asarray(sd.GetODE2Coordinates(exu.ConfigurationType.Initial))[m.element_index]
+    el.evaluate(q, 0 * q)
+    bridge, track = structure_data(sc)
+    fe = build_model(bridge, track, sc.structure.variant)
+    wheels = [(iw % 2, el.rail_state[iw, 3]) for iw in range(el.wheels.shape[0])]
+    # the wheels' forces on the rails, −F at the rail axis: vertical and lateral
+    f = sum(-el.wheels[iw, 2] * rail_load_vector(fe, line, x, 2) - el.wheels[iw, 1] * rail_load_vector(fe, line, x, 1)
+            for iw, (line, x) in enumerate(wheels))
+    u = sla.spsolve(fe.K.tocsc(), f)
+    for iw, (line, x) in enumerate(wheels):
+        w_fe = rail_load_vector(fe, line, x, 2) @ u
+        # rail_state holds the rail's vertical position under the wheel (modes + residual)
+        modes_only = el.rail_state[iw, 1] - q[-el.n_residual + 2 * iw + 1]
+        assert abs(modes_only / w_fe) < 0.05  # the modes alone: the plain track is rigid
+        assert el.rail_state[iw, 1] == pytest.approx(w_fe, rel=0.06), iw

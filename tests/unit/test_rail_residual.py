@@ -20,7 +20,7 @@ import scipy.sparse.linalg as sla
 from railbridge.config import load
 from railbridge.paths import models_dir, resolve_data_file
 from railbridge.structure.model import build_model
-from railbridge.structure.reduction import basis_from_model, hermite_weights
+from railbridge.structure.reduction import basis_from_model, rail_load_vector
 
 
 @pytest.fixture(scope="module")
@@ -36,20 +36,6 @@ def piece():
     return model, basis
 
 
-def _load_vector(model, basis, line, x, comp):
-    """The consistent nodal load of a unit force in direction ``comp`` (1 y, 2 z) at
-    ``x`` on ``line``: Hermite weights on the (u, u') DOFs of the element's two nodes."""
-    e, xi, h, _ = basis.locate(line, np.array([x]))
-    n1, n2, n3, n4 = (float(w[0]) for w in hermite_weights(xi, h)[:4])
-    nodes = model.rail_nodes[line][e[0]:e[0] + 2]
-    slope = (5, 1) if comp == 1 else (4, -1)  # u_y' = θ_z, u_z' = −θ_y
-    f = np.zeros(model.n_dofs)
-    for node, wu, ws in ((nodes[0], n1, n2), (nodes[1], n3, n4)):
-        f[model.dof_index(int(node), comp)] += wu
-        f[model.dof_index(int(node), slope[0])] += slope[1] * ws
-    return f
-
-
 # a point on the approach track and one near the span's midspan, both between sleepers
 POINTS = [(0, -5.3), (1, 12.8)]
 
@@ -61,7 +47,7 @@ def test_static_flexibility_of_modes_plus_residual_is_the_fe_flexibility(piece, 
     K_r, _, _ = basis.rail_residual_at(line, x)
     phi = basis.at(line, np.array([x]))[0]  # (4, n_modes)
     for a, comp in enumerate((1, 2)):
-        f = _load_vector(model, basis, line, x, comp)
+        f = rail_load_vector(model, line, x, comp)
         full = f @ lu.solve(f)
         modal = float(np.sum(phi[comp] ** 2 / basis.omega**2))
         residual = np.linalg.inv(K_r)[a, a]
@@ -75,7 +61,7 @@ def _receptance_errors(model, basis, line, x, comp, freqs):
     """|H| relative errors of the modes alone and of the modes plus residual oscillator
     against the direct harmonic solution, at each frequency."""
     a = comp - 1
-    f = _load_vector(model, basis, line, x, comp)
+    f = rail_load_vector(model, line, x, comp)
     phi = basis.at(line, np.array([x]))[0][comp]
     K_r, M_r, C_r = basis.rail_residual_at(line, x)
     D = basis.damping_matrix
