@@ -403,9 +403,9 @@ def _structure_damping_force(element, basis, x_wheelsets, rates):
     nm = basis.n_modes
     out = np.empty_like(rates)
     out[:nm] = 2 * basis.damping_ratio * basis.omega * rates[:nm]
-    for iw in range(element.n_residual // 2):
-        C_r = basis.rail_residual_at(iw % 2, float(x_wheelsets[iw // 2]))[2]
-        out[nm + 2 * iw:nm + 2 * iw + 2] = C_r @ rates[nm + 2 * iw:nm + 2 * iw + 2]
+    if element.n_residual:
+        C_r = element.residual_matrices(np.repeat(x_wheelsets, 2))[:, 2]  # (n_wheels, 2, 2)
+        out[nm:] = np.einsum("wab,wb->wa", C_r, rates[nm:].reshape(-1, 2)).ravel()
     return out
 
 

@@ -241,9 +241,9 @@ def _build_element_kernel():
                                   + n3 * rail_shape[line, e + 1, 2, m] + n4 * rail_shape[line, e + 1, 5, m]))
 
     @numba.njit(cache=True)
-    def residual_oscillator(rail_x, rail_res, line, x, out, which):
-        """out (2, 2) = the residual rail oscillator's stiffness (``which`` 0), mass (1)
-        or damping (2) under a wheel at x (ModalBasis.rail_residual_at, scalar form;
+    def residual_oscillator(rail_x, rail_res, line, x, out):
+        """out (3, 2, 2) = the residual rail oscillator's stiffness K_r, mass M_r and
+        damping C_r under a wheel at x (ModalBasis.rail_residual_at, scalar form;
         clamped to the first or last rail element off the table)."""
         xs = rail_x[line]
         n = xs.size
@@ -253,8 +253,8 @@ def _build_element_kernel():
         xi = min(max((x - xs[e]) / h, 0.0), 1.0)
         n1, n2, n3, n4, _, _, _, _ = hermite(xi, h)
         w = (n1, n2, n3, n4)
-        g = np.zeros((3, 2, 2))
-        for j in range(3 if which > 0 else 1):
+        g = np.zeros((3, 2, 2))  # g0, g1, gc = nᵀ G n
+        for j in range(3):
             for a in range(2):
                 for b in range(2):
                     acc = 0.0
@@ -266,35 +266,25 @@ def _build_element_kernel():
         k00 = g[0, 1, 1] / det
         k11 = g[0, 0, 0] / det
         k01 = -g[0, 0, 1] / det
-        if which == 0:
-            out[0, 0] = k00
-            out[0, 1] = k01
-            out[1, 0] = k01
-            out[1, 1] = k11
-            return
-        # K g K for the mass (g1) or damping (gc)
-        t00 = k00 * g[which, 0, 0] + k01 * g[which, 1, 0]
-        t01 = k00 * g[which, 0, 1] + k01 * g[which, 1, 1]
-        t10 = k01 * g[which, 0, 0] + k11 * g[which, 1, 0]
-        t11 = k01 * g[which, 0, 1] + k11 * g[which, 1, 1]
-        out[0, 0] = t00 * k00 + t01 * k01
-        out[0, 1] = t00 * k01 + t01 * k11
-        out[1, 0] = t10 * k00 + t11 * k01
-        out[1, 1] = t10 * k01 + t11 * k11
+        out[0, 0, 0] = k00
+        out[0, 0, 1] = out[0, 1, 0] = k01
+        out[0, 1, 1] = k11
+        for j in (1, 2):  # K g K, written out (2 × 2)
+            t00 = k00 * g[j, 0, 0] + k01 * g[j, 1, 0]
+            t01 = k00 * g[j, 0, 1] + k01 * g[j, 1, 1]
+            t10 = k01 * g[j, 0, 0] + k11 * g[j, 1, 0]
+            t11 = k01 * g[j, 0, 1] + k11 * g[j, 1, 1]
+            out[j, 0, 0] = t00 * k00 + t01 * k01
+            out[j, 0, 1] = t00 * k01 + t01 * k11
+            out[j, 1, 0] = t10 * k00 + t11 * k01
+            out[j, 1, 1] = t10 * k01 + t11 * k11
 
     @numba.njit(cache=True)
-    def residual_masses(rail_x, rail_res, px, M):
-        """M (2 n_w, 2 n_w) block-diagonal: the residual oscillators' 2 × 2 masses of the
-        wheels at px (n_w,) (line k = wheel index mod 2)."""
-        blk = np.zeros((2, 2))
-        for a in range(M.shape[0]):
-            for b in range(M.shape[1]):
-                M[a, b] = 0.0
+    def residual_matrices(rail_x, rail_res, px, out):
+        """out (n_w, 3, 2, 2): K_r, M_r, C_r of every wheel at px (n_w,) (line = wheel
+        index mod 2)."""
         for iw in range(px.size):
-            residual_oscillator(rail_x, rail_res, iw % 2, px[iw], blk, 1)
-            for a in range(2):
-                for b in range(2):
-                    M[2 * iw + a, 2 * iw + b] = blk[a, b]
+            residual_oscillator(rail_x, rail_res, iw % 2, px[iw], out[iw])
 
     @numba.njit(cache=True)
     def wheel(z, i, k, px0, ref, e_w, e_r, r0, tid_ws, h_r, roll_on, irr_x0, irr_dx, irr, irr_slope,
@@ -463,8 +453,7 @@ def _build_element_kernel():
         nr = nb + n_modes
         z = np.zeros(21)
         out = np.zeros(10)
-        kr = np.zeros((2, 2))
-        cr = np.zeros((2, 2))
+        osc = np.zeros((3, 2, 2))
         for i in range(Q.size):
             Q[i] = 0.0
         for i in range(n_ws):
@@ -492,11 +481,10 @@ def _build_element_kernel():
                     Q[o + c] += out[c]
                 modal_force(Q, nb, n_modes, rail_shape, k, e, xi, h, out[6], out[7], out[8], out[9])
                 if res_on:  # m d'' + c d' + k d = −(f_y, f_z), the wheel's force on the rail
-                    residual_oscillator(rail_x, rail_res, k, px, kr, 0)
-                    residual_oscillator(rail_x, rail_res, k, px, cr, 2)
+                    residual_oscillator(rail_x, rail_res, k, px, osc)
                     for a in range(2):
-                        Q[ir + a] = (-out[7 + a] - kr[a, 0] * q[ir] - kr[a, 1] * q[ir + 1]
-                                     - cr[a, 0] * q_t[ir] - cr[a, 1] * q_t[ir + 1])
+                        Q[ir + a] = (-out[7 + a] - osc[0, a, 0] * q[ir] - osc[0, a, 1] * q[ir + 1]
+                                     - osc[2, a, 0] * q_t[ir] - osc[2, a, 1] * q_t[ir + 1])
                 if rows.shape[0] > iw:  # this wheel's share of Q: wheelset rows, then modes
                     for c in range(rows.shape[1]):
                         rows[iw, c] = 0.0
@@ -523,8 +511,7 @@ def _build_element_kernel():
         nb = 6 * n_ws
         nr = nb + n_modes
         nm = max(n_modes, 1)
-        kr = np.zeros((2, 2))
-        cr = np.zeros((2, 2))
+        osc = np.zeros((3, 2, 2))
         z0 = np.zeros(21)
         z = np.zeros(21)
         f0 = np.zeros(10)
@@ -612,16 +599,11 @@ def _build_element_kernel():
                 # the residual oscillator d = (d_y, d_z): it enters the wheel as local
                 # inputs 12, 13 (and its rates as 18, 19), and its rows carry −(f_y, f_z)
                 # − K_r(x) d − C_r(x) ḋ (their x-derivative by a forward difference)
-                residual_oscillator(rail_x, rail_res, k, px + steps[0], kr, 0)
-                residual_oscillator(rail_x, rail_res, k, px + steps[0], cr, 2)
-                for a in range(2):
-                    K[ir + a, o] -= (kr[a, 0] * q[ir] + kr[a, 1] * q[ir + 1]
-                                     + cr[a, 0] * q_t[ir] + cr[a, 1] * q_t[ir + 1]) / steps[0]
-                residual_oscillator(rail_x, rail_res, k, px, kr, 0)
-                residual_oscillator(rail_x, rail_res, k, px, cr, 2)
-                for a in range(2):
-                    K[ir + a, o] += (kr[a, 0] * q[ir] + kr[a, 1] * q[ir + 1]
-                                     + cr[a, 0] * q_t[ir] + cr[a, 1] * q_t[ir + 1]) / steps[0]
+                for x_, sign in ((px + steps[0], -1.0), (px, 1.0)):
+                    residual_oscillator(rail_x, rail_res, k, x_, osc)
+                    for a in range(2):
+                        K[ir + a, o] += sign * (osc[0, a, 0] * q[ir] + osc[0, a, 1] * q[ir + 1]
+                                                + osc[2, a, 0] * q_t[ir] + osc[2, a, 1] * q_t[ir + 1]) / steps[0]
                 for r in range(6):
                     for b in range(2):
                         K[o + r, ir + b] += J[r, 12 + b]
@@ -637,13 +619,13 @@ def _build_element_kernel():
                         K[ir + a, o + c] -= J[7 + a, c]
                         D[ir + a, o + c] -= J[7 + a, 6 + c]
                     for b in range(2):
-                        K[ir + a, ir + b] -= J[7 + a, 12 + b] + kr[a, b]
-                        D[ir + a, ir + b] -= J[7 + a, 18 + b] + cr[a, b]
+                        K[ir + a, ir + b] -= J[7 + a, 12 + b] + osc[0, a, b]
+                        D[ir + a, ir + b] -= J[7 + a, 18 + b] + osc[2, a, b]
                     for m in range(n_modes):
                         K[ir + a, nb + m] -= V[4 * iw + 1 + a, m]
                         D[ir + a, nb + m] -= W[4 * iw + 1 + a, m]
 
-    return element, jacobian, residual_masses
+    return element, jacobian, residual_matrices
 
 
 def compiled_element():
@@ -769,8 +751,12 @@ class WheelRailElement:
         self.per_wheel = False
         self.wheel_rows = np.zeros((n_w, 6 + self.n_modes))
         self._no_rows = np.zeros((0, 6 + self.n_modes))
-        self._element, self._jacobian, self._residual_masses = compiled_element()
+        self._element, self._jacobian, self._residual_matrices = compiled_element()
+        self._osc = np.zeros((n_w, 3, 2, 2))
         self._M_res = np.zeros((self.n_residual, self.n_residual))
+        blocks = 2 * np.arange(n_w)[:, None, None] + np.zeros((1, 2, 2), np.int64)
+        self._block_rows = (blocks + np.arange(2)[None, :, None]).ravel()  # 2 × 2 blocks on the diagonal
+        self._block_cols = (blocks + np.arange(2)[None, None, :]).ravel()
         nm = max(self.n_modes, 1)
         n = self.n_coordinates
         self._K = np.zeros((n, n))
@@ -824,12 +810,18 @@ class WheelRailElement:
         self.jacobian_evaluations += 1
         return K, D
 
-    def residual_mass(self, px: np.ndarray | None = None) -> np.ndarray:
-        """The residual oscillators' mass matrix (n_residual, n_residual) [kg] for wheel
-        positions ``px`` (n_wheels,) [m]; default: the positions of the last evaluation.
-        A work array, overwritten by the next call."""
+    def residual_matrices(self, px: np.ndarray | None = None) -> np.ndarray:
+        """(n_wheels, 3, 2, 2): K_r [N/m], M_r [kg] and C_r [N s/m] of every wheel's
+        residual oscillator at wheel positions ``px`` (n_wheels,) [m]; default: the
+        positions of the last evaluation. A work array, overwritten by the next call."""
         x = self.rail_state[:, 3] if px is None else np.asarray(px, float)
-        self._residual_masses(self._rail_x, self._rail_res, x, self._M_res)
+        self._residual_matrices(self._rail_x, self._rail_res, x, self._osc)
+        return self._osc
+
+    def residual_mass(self, px: np.ndarray | None = None) -> np.ndarray:
+        """The residual oscillators' mass matrix (n_residual, n_residual) [kg], block
+        diagonal, at ``px`` as in :meth:`residual_matrices`. A work array."""
+        self._M_res[self._block_rows, self._block_cols] = self.residual_matrices(px)[:, 1].ravel()
         return self._M_res
 
     def force_user_function(self):

@@ -172,7 +172,7 @@ class CrossingScene:
             # (line, station, (u_y, u_z), mode), float32: evaluated once, sliced per frame
             self._phi = np.stack([basis.at(line, self._stations)[:, 1:3, :] for line in (0, 1)]).astype(np.float32)
         el = model.element
-        n_res = getattr(el, "n_residual", 0)
+        n_res = el.n_residual
         gi = np.asarray(model.element_index)
         self._res = gi[-n_res:] if n_res else None
         self._wheel_x = gi[0:6 * el.ref.shape[0]:6]

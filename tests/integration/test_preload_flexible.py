@@ -120,3 +120,20 @@ def test_static_rail_deflection_under_a_wagon_is_near_the_finite_element_one():
         modes_only = el.rail_state[iw, 1] - q[-el.n_residual + 2 * iw + 1]
         assert abs(modes_only / w_fe) < 0.05  # the modes alone: the plain track is rigid
         assert el.rail_state[iw, 1] == pytest.approx(w_fe, rel=0.06), iw
+
+
+def test_element_residual_oscillators_are_the_basis_ones():
+    # the element's compiled K_r, M_r, C_r (scalar form) against ModalBasis.rail_residual_at,
+    # the form tests/unit/test_rail_residual.py checks against the finite-element model
+    from railbridge.simulate import build
+
+    m = build(_smooth_quick())
+    el = m.element
+    x = np.repeat(el.ref[:, 0], 2) + np.tile([0.0, 0.23], el.ref.shape[0])  # at and between sleepers
+    mats = el.residual_matrices(x).copy()
+    for iw, xw in enumerate(x):
+        for mine, ref in zip(mats[iw], m.basis.rail_residual_at(iw % 2, xw), strict=True):
+            np.testing.assert_allclose(mine, ref, rtol=1e-10, atol=1e-12 * np.abs(ref).max())
+    M = el.residual_mass(x)
+    np.testing.assert_array_equal(M[:2, :2], mats[0, 1])
+    assert not M[:2, 2:].any()
