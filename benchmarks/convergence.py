@@ -6,6 +6,7 @@ of every verdict criterion and its change against the base run; asserts nothing.
     python benchmarks/convergence.py                  # base, dt/2, 2x cutoff (about 10 min)
     python benchmarks/convergence.py --end-time 2     # the first 2 s of each run
     python benchmarks/convergence.py --no-rail-residual   # without the residual rail oscillators
+    python benchmarks/convergence.py --time-step 1        # base run at 1 ms (dt/2 then 0.5 ms)
 
 The criteria are computed as the verdict computes them (railbridge.evaluate.verdict:
 EN 14363 filtering for Y/Q and ΣY, EN 1990 A2 filter for the deck acceleration), plus
@@ -54,11 +55,16 @@ def main() -> None:
     p.add_argument("--end-time", type=float, default=None, help="simulate at most this many seconds per run")
     p.add_argument("--no-rail-residual", action="store_true",
                    help="structure.rail_residual = false (the modes alone under the wheels)")
+    p.add_argument("--time-step", type=float, default=None, help="base time step [ms] (default: the scenario's)")
+    p.add_argument("--skip", nargs="*", default=(), choices=("dt/2", "2x cutoff"), help="runs to leave out")
     args = p.parse_args()
     base = quick_variant(load_scenario(scenarios_dir() / "default.toml"))
+    if args.time_step:
+        base = dataclasses.replace(base, solver=dataclasses.replace(base.solver, time_step=args.time_step * 1e-3))
     if args.no_rail_residual:
         base = dataclasses.replace(base, structure=dataclasses.replace(base.structure, rail_residual=False))
-    print(f"rail residual oscillators: {'off' if args.no_rail_residual else 'on'}")
+    print(f"rail residual oscillators: {'off' if args.no_rail_residual else 'on'}; "
+          f"time step {base.solver.time_step * 1e3:g} ms")
     cutoff = base.structure.mode_cutoff
     if cutoff is None:
         bridge, _ = structure_data(base)
@@ -68,6 +74,8 @@ def main() -> None:
         "dt/2": dataclasses.replace(base, solver=dataclasses.replace(base.solver, time_step=base.solver.time_step / 2)),
         "2x cutoff": dataclasses.replace(base, structure=dataclasses.replace(base.structure, mode_cutoff=2 * cutoff)),
     }
+    for name in args.skip:
+        del runs[name]
     results = {}
     for name, sc in runs.items():
         results[name], info = maxima(sc, args.end_time)
@@ -77,7 +85,7 @@ def main() -> None:
     for key, value in ref.items():
         rel = []
         for name in ("dt/2", "2x cutoff"):
-            v = results[name].get(key)
+            v = results.get(name, {}).get(key)
             rel.append(f"{100 * (v / value - 1):+8.1f}%" if v is not None and value else f"{'–':>9s}")
         print(f"{key:28s} {value:10.4g} {rel[0]} {rel[1]:>10s}")
 

@@ -33,6 +33,11 @@ class SolverSpec:
     newton_relative_tolerance: float = param(
         "Newton relative tolerance (1e-6: wheel forces within 2e-5 Q0 of 1e-8 at 0.55x the work, measured on the "
         "quick default crossing)", gt=0.0, le=1e-2, default=1e-6)
+    newton_absolute_tolerance: float = param(
+        "Newton absolute tolerance: a step has converged once Exudyn's residual norm over the number of "
+        "coordinates is below it (residual in N for the vehicles and the rail oscillators). 10: wheel forces "
+        "within 2e-4 Q0 and deck accelerations within 2.5e-4 of the relative criterion alone, at 0.75x the work, "
+        "measured on the quick default and the reference crossing", gt=0.0, le=100.0, default=10.0)
 
 
 @dataclass(frozen=True, slots=True)

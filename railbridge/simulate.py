@@ -471,12 +471,31 @@ def _carbody_points(model: Model) -> list[tuple[int, np.ndarray]]:
     return out
 
 
-def _rotation(theta: np.ndarray) -> np.ndarray:
-    t = float(np.linalg.norm(theta))
-    K = np.array([[0, -theta[2], theta[1]], [theta[2], 0, -theta[0]], [-theta[1], theta[0], 0]])
-    if t < 1e-12:
-        return np.eye(3) + K
-    return np.eye(3) + math.sin(t) / t * K + (1 - math.cos(t)) / t**2 * K @ K
+def _rotations(theta: np.ndarray) -> np.ndarray:
+    """Rotation matrices (n, 3, 3) of rotation vectors ``theta`` (n, 3) (Rodrigues)."""
+    t = np.linalg.norm(theta, axis=1)
+    K = np.zeros((theta.shape[0], 3, 3))
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -theta[:, 2], theta[:, 1], -theta[:, 0]
+    K -= K.transpose(0, 2, 1)
+    small = t < 1e-12
+    ts = np.where(small, 1.0, t)
+    a = np.where(small, 1.0, np.sin(ts) / ts)
+    b = np.where(small, 0.0, (1 - np.cos(ts)) / ts**2)
+    return np.eye(3) + a[:, None, None] * K + b[:, None, None] * (K @ K)
+
+
+def _point_accelerations(q: np.ndarray, q_t: np.ndarray, q_tt: np.ndarray, index: np.ndarray,
+                         offsets: np.ndarray) -> np.ndarray:
+    """Accelerations (n_bodies, n_points, 3) of body-fixed points: bodies with the six
+    coordinates ``index`` (n_bodies, 6) (displacement, rotation vector), points at local
+    ``offsets`` (n_bodies, n_points, 3) [m]; a + R (α × r + ω × (ω × r)) with ω, α the
+    rotation vector's rates (small rotations)."""
+    R = _rotations(q[index[:, 3:6]])
+    a = q_tt[index[:, :3]]
+    w = np.broadcast_to(q_t[index[:, 3:6]][:, None, :], offsets.shape)
+    al = np.broadcast_to(q_tt[index[:, 3:6]][:, None, :], offsets.shape)
+    local = np.cross(al, offsets) + np.cross(w, np.cross(w, offsets))
+    return a[:, None, :] + np.einsum("bij,bpj->bpi", R, local)
 
 
 class _Recorder:
@@ -511,7 +530,9 @@ class _Recorder:
         self.disp = np.zeros((n_out, ns, 2))
         self.acc = np.zeros((n_out, ns, 2))
         self.cb_points = _carbody_points(model)
-        self.cb_index = [model.mbs.GetNodeODE2Index(node) + np.arange(6) for node, _ in self.cb_points]
+        self.cb_index = np.array([model.mbs.GetNodeODE2Index(node) + np.arange(6) for node, _ in self.cb_points],
+                                 dtype=np.int64).reshape(-1, 6)
+        self.cb_offsets = np.array([offsets for _, offsets in self.cb_points]).reshape(-1, 3, 3)
         self.lift = 0.0
         self.shift = 0.0
         self.sides = np.tile([1.0, -1.0], n_ax)  # +1 left, −1 right wheel of each axle
@@ -543,14 +564,9 @@ class _Recorder:
         y_ws = q[m.element_index[1:6 * len(m.axle_ids):6]] + el.ref[:, 1]
         y_track = 0.5 * (el.rail_state[0::2, 0] + el.rail_state[1::2, 0])
         self.lateral[k] = y_ws - y_track
-        for v, ((_, offsets), idx) in enumerate(zip(self.cb_points, self.cb_index, strict=True)):
-            R = _rotation(q[idx[3:6]])
-            a = q_tt[idx[:3]]
-            w = q_t[idx[3:6]]
-            al = q_tt[idx[3:6]]
-            for j, r in enumerate(offsets):
-                acc = a + R @ (np.cross(al, r) + np.cross(w, np.cross(w, r)))
-                self.carbody[k, v, j] = (acc[2], acc[1])
+        acc = _point_accelerations(q, q_t, q_tt, self.cb_index, self.cb_offsets)
+        self.carbody[k, :, :, 0] = acc[:, :, 2]
+        self.carbody[k, :, :, 1] = acc[:, :, 1]
         if m.basis is not None and m.n_spans:
             nm = m.structure.n_modes
             modal = m.element_index[6 * len(m.axle_ids):6 * len(m.axle_ids) + nm]
@@ -682,7 +698,8 @@ def simulate(scenario: Scenario, *, progress: bool | None = None,
 
     settings = IntegratorSettings(method=sol.method, time_step=sol.time_step, end_time=model.end_time,
                                   alpha=sol.alpha, spectral_radius=sol.spectral_radius,
-                                  newton_relative_tolerance=sol.newton_relative_tolerance, output_period=period)
+                                  newton_relative_tolerance=sol.newton_relative_tolerance,
+                                  newton_absolute_tolerance=sol.newton_absolute_tolerance, output_period=period)
     rec(model.mbs, 0.0)  # the initial (pre-loaded) state
     t0 = time.perf_counter()
     status = integrate(model.mbs, settings, stop_check=stop_check, check_period=period * 0.999)

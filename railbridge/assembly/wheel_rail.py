@@ -765,6 +765,9 @@ class WheelRailElement:
         self._V = np.zeros((4 * n_w, nm))
         self._W = np.zeros((4 * n_w, nm))
         self.jacobian_evaluations = 0
+        self._M_triplets = np.zeros((self._block_rows.size, 3))
+        self._M_triplets[:, 0] = self._block_rows
+        self._M_triplets[:, 1] = self._block_cols
 
     def _normal_input(self, normal_mode: int | None) -> tuple[np.ndarray, int]:
         """The kernel's imposed normal forces and mode: mode −1 is every slot Hertzian,
@@ -842,6 +845,19 @@ class WheelRailElement:
 
         return uf
 
+    def mass_user_function(self):
+        """The ``massMatrixUserFunction`` of the residual oscillators' mass object: the
+        block-diagonal M_r(x) of :meth:`residual_mass`, as sparse triplets."""
+        n, triplets = self.n_residual, self._M_triplets
+
+        def uf(mbs, t, itemNumber, q, q_t):  # noqa: ARG001 - Exudyn's signature
+            triplets[:, 2] = self.residual_matrices()[:, 1].ravel()
+            mc = exu.MatrixContainer()
+            mc.SetWithSparseMatrixCSR(n, n, triplets)
+            return mc
+
+        return uf
+
 
 def add_wheel_rail_element(mbs, element: WheelRailElement, wheelset_nodes, structure_node: int | None,
                            *, residual_node: int | None = None, analytic_jacobian: bool = True) -> int:
@@ -860,10 +876,8 @@ def add_wheel_rail_element(mbs, element: WheelRailElement, wheelset_nodes, struc
             raise ValueError("the element has residual rail oscillators but no residual node was given")
         nodes.append(int(residual_node))
 
-        def mass_uf(mbs, t, itemNumber, q, q_t):  # noqa: ARG001 - Exudyn's signature
-            return element.residual_mass()
-
-        mbs.AddObject(ObjectGenericODE2(nodeNumbers=[int(residual_node)], massMatrixUserFunction=mass_uf,
+        mbs.AddObject(ObjectGenericODE2(nodeNumbers=[int(residual_node)],
+                                        massMatrixUserFunction=element.mass_user_function(),
                                         visualization=VObjectGenericODE2(show=False)))
     zero = exu.MatrixContainer()
     zero.Initialize(element.n_coordinates, element.n_coordinates, False)

@@ -143,3 +143,28 @@ def test_rigid_track_with_irregularity_excites_the_wheel_loads():
     res = simulate(scenario, progress=False)
     assert res.status == "ok"
     assert np.max(np.abs(res.channels["Q"] / res.static_load - 1.0)) > 0.05
+
+
+def test_default_newton_absolute_tolerance_keeps_the_answer_of_the_relative_one():
+    # the default absolute tolerance (scenario solver.newton_absolute_tolerance) ends
+    # steps before the relative criterion (1e-6 reduction of each step's residual) alone
+    # would; on irregular track (class 4, the wheel loads swing by ±60 %) the wheel forces
+    # must stay within 1e-3 Q0 of the relative criterion's and it must save iterations
+    def run(abs_tol):
+        table = {"name": "tol", "train": ["gondola_loaded"], "speed_kmh": 80, "bridge": "none",
+                 "irregularity": {"spectrum": "fra", "class": 4, "seed": 1},
+                 "structure": {"rigid_run_length_m": 20.0}}
+        if abs_tol is not None:
+            table["solver"] = {"newton_absolute_tolerance": abs_tol}
+        scenario, _ = from_mapping(Scenario, table)
+        return simulate(scenario, progress=False, coordinate_rate=None)
+
+    default, tight = run(None), run(1e-10)
+    assert default.status == tight.status == "ok"
+    q0 = default.static_load.max()
+    assert np.abs(default.channels["Q"] - tight.channels["Q"]).max() < 1e-3 * q0
+    assert np.abs(default.channels["Y"] - tight.channels["Y"]).max() < 1e-3 * q0
+    swing = np.abs(tight.channels["Q"] / tight.static_load - 1).max()
+    assert swing > 0.1  # the comparison is made on a dynamic run
+    iterations = [r.provenance["status"]["newton_iterations"] for r in (default, tight)]
+    assert iterations[0] < iterations[1]
