@@ -164,7 +164,7 @@ def _build_element_kernel():
         h = xs[e + 1] - xs[e]
         return e, (x - xs[e]) / h, h
 
-    @numba.njit(cache=True)
+    @numba.njit(cache=True, fastmath={"reassoc", "contract"})
     def modal_inputs(q, q_t, nb, n_modes, rail_shape, line, e, xi, h, z):
         """z[12:21] (see ``wheel``) from the mode shapes at the two table nodes around
         the wheel: nodal dot products with q and q̇, then the Hermite (u_y, u_z) and
@@ -220,7 +220,7 @@ def _build_element_kernel():
         z[19] = n1 * c2 + n2 * c5 + n3 * d2_ + n4 * d5_
         z[20] = (1 - xi) * c3 + xi * d3_
 
-    @numba.njit(cache=True)
+    @numba.njit(cache=True, fastmath={"reassoc", "contract"})
     def modal_force(Q, nb, n_modes, rail_shape, line, e, xi, h, fx, fy, fz, mx):
         """Q[nb:] −= Φ_xyz(x)ᵀ f + Φ_θ(x)ᵀ M_A,X: the wheel's force and moment on the
         rail (−f, −M) as generalised modal forces, through the same interpolation as
@@ -422,7 +422,7 @@ def _build_element_kernel():
         # moment about the rail axis A of the wheel's contact forces (wheel centre C_w)
         out[9] = roll_on * (mx + (py + oy - A_y) * fz - (pz + oz - A_z) * fy)
 
-    @numba.njit(cache=True)
+    @numba.njit(cache=True, fastmath={"reassoc", "contract"})
     def local_inputs(q, q_t, o, nb, n_modes, phi, z):
         """The local inputs ``z`` of a wheel (see ``wheel``) from the global coordinates."""
         for c in range(6):
