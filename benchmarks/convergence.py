@@ -57,6 +57,8 @@ def main() -> None:
                    help="structure.rail_residual = false (the modes alone under the wheels)")
     p.add_argument("--time-step", type=float, default=None, help="base time step [ms] (default: the scenario's)")
     p.add_argument("--skip", nargs="*", default=(), choices=("dt/2", "2x cutoff"), help="runs to leave out")
+    p.add_argument("--cutoff-factors", nargs="*", type=float, default=(2.0,),
+                   help="cutoff multiples to run (default 2; e.g. 2 4 to see whether 2x has converged)")
     args = p.parse_args()
     base = quick_variant(load_scenario(scenarios_dir() / "default.toml"))
     if args.time_step:
@@ -72,22 +74,25 @@ def main() -> None:
     runs = {
         "base": base,
         "dt/2": dataclasses.replace(base, solver=dataclasses.replace(base.solver, time_step=base.solver.time_step / 2)),
-        "2x cutoff": dataclasses.replace(base, structure=dataclasses.replace(base.structure, mode_cutoff=2 * cutoff)),
     }
+    for factor in args.cutoff_factors:
+        runs[f"{factor:g}x cutoff"] = dataclasses.replace(
+            base, structure=dataclasses.replace(base.structure, mode_cutoff=factor * cutoff))
     for name in args.skip:
-        del runs[name]
+        runs.pop(name, None)
     results = {}
     for name, sc in runs.items():
         results[name], info = maxima(sc, args.end_time)
         print(f"{name:10s} {info}", flush=True)
     ref = results["base"]
-    print(f"\n{'criterion':28s} {'base':>10s} {'dt/2':>9s} {'2x cutoff':>10s}")
+    others = [name for name in runs if name != "base"]
+    print(f"\n{'criterion':28s} {'base':>10s}" + "".join(f" {name:>10s}" for name in others))
     for key, value in ref.items():
         rel = []
-        for name in ("dt/2", "2x cutoff"):
-            v = results.get(name, {}).get(key)
-            rel.append(f"{100 * (v / value - 1):+8.1f}%" if v is not None and value else f"{'–':>9s}")
-        print(f"{key:28s} {value:10.4g} {rel[0]} {rel[1]:>10s}")
+        for name in others:
+            v = results[name].get(key)
+            rel.append(f"{100 * (v / value - 1):+9.1f}%" if v is not None and value else f"{'–':>10s}")
+        print(f"{key:28s} {value:10.4g} " + " ".join(rel))
 
 
 if __name__ == "__main__":
