@@ -39,6 +39,18 @@ def test_cases_expand_the_axes_and_ids_are_stable(tmp_path):
     assert len({c.id for c in study.cases}) == 8
 
 
+def test_the_120_kmh_slice_shares_its_run_files_with_the_paper_study():
+    # scenarios/paper_study_120.toml is run as a slice into the paper study's folder: its
+    # cases must be the paper study's 120 km/h cases, with the same ids (run file names)
+    from railbridge.paths import scenarios_dir
+
+    paper = load_study(scenarios_dir() / "paper_study.toml")
+    part = load_study(scenarios_dir() / "paper_study_120.toml")
+    assert len(paper.cases) == 72 and len(part.cases) == 8
+    at_120 = {c.id: c.scenario for c in paper.cases if c.scenario["speed_kmh"] == 120}
+    assert {c.id: c.scenario for c in part.cases} == at_120
+
+
 @pytest.mark.parametrize(
     "axes,message",
     [
