@@ -7,6 +7,7 @@ of every verdict criterion and its change against the base run; asserts nothing.
     python benchmarks/convergence.py --end-time 2     # the first 2 s of each run
     python benchmarks/convergence.py --no-rail-residual   # without the residual rail oscillators
     python benchmarks/convergence.py --time-step 1        # base run at 1 ms (dt/2 then 0.5 ms)
+    python benchmarks/convergence.py --no-half-step --cutoff-factors 2 4   # is the 2x cutoff converged?
 
 The criteria are computed as the verdict computes them (railbridge.evaluate.verdict:
 EN 14363 filtering for Y/Q and ΣY, EN 1990 A2 filter for the deck acceleration), plus
@@ -56,9 +57,10 @@ def main() -> None:
     p.add_argument("--no-rail-residual", action="store_true",
                    help="structure.rail_residual = false (the modes alone under the wheels)")
     p.add_argument("--time-step", type=float, default=None, help="base time step [ms] (default: the scenario's)")
-    p.add_argument("--skip", nargs="*", default=(), choices=("dt/2", "2x cutoff"), help="runs to leave out")
+    p.add_argument("--no-half-step", action="store_true", help="leave out the dt/2 run")
     p.add_argument("--cutoff-factors", nargs="*", type=float, default=(2.0,),
-                   help="cutoff multiples to run (default 2; e.g. 2 4 to see whether 2x has converged)")
+                   help="cutoff multiples to run (default 2; e.g. 2 4 to see whether 2x has converged; "
+                        "none given: no cutoff run)")
     args = p.parse_args()
     base = quick_variant(load_scenario(scenarios_dir() / "default.toml"))
     if args.time_step:
@@ -71,15 +73,13 @@ def main() -> None:
     if cutoff is None:
         bridge, _ = structure_data(base)
         cutoff = bridge.modal.cutoff_frequency
-    runs = {
-        "base": base,
-        "dt/2": dataclasses.replace(base, solver=dataclasses.replace(base.solver, time_step=base.solver.time_step / 2)),
-    }
+    runs = {"base": base}
+    if not args.no_half_step:
+        runs["dt/2"] = dataclasses.replace(base, solver=dataclasses.replace(base.solver,
+                                                                          time_step=base.solver.time_step / 2))
     for factor in args.cutoff_factors:
         runs[f"{factor:g}x cutoff"] = dataclasses.replace(
             base, structure=dataclasses.replace(base.structure, mode_cutoff=factor * cutoff))
-    for name in args.skip:
-        runs.pop(name, None)
     results = {}
     for name, sc in runs.items():
         results[name], info = maxima(sc, args.end_time)

@@ -471,26 +471,15 @@ def _carbody_points(model: Model) -> list[tuple[int, np.ndarray]]:
     return out
 
 
-def _rotations(theta: np.ndarray) -> np.ndarray:
-    """Rotation matrices (n, 3, 3) of rotation vectors ``theta`` (n, 3) (Rodrigues)."""
-    t = np.linalg.norm(theta, axis=1)
-    K = np.zeros((theta.shape[0], 3, 3))
-    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -theta[:, 2], theta[:, 1], -theta[:, 0]
-    K -= K.transpose(0, 2, 1)
-    small = t < 1e-12
-    ts = np.where(small, 1.0, t)
-    a = np.where(small, 1.0, np.sin(ts) / ts)
-    b = np.where(small, 0.0, (1 - np.cos(ts)) / ts**2)
-    return np.eye(3) + a[:, None, None] * K + b[:, None, None] * (K @ K)
-
-
 def _point_accelerations(q: np.ndarray, q_t: np.ndarray, q_tt: np.ndarray, index: np.ndarray,
                          offsets: np.ndarray) -> np.ndarray:
     """Accelerations (n_bodies, n_points, 3) of body-fixed points: bodies with the six
     coordinates ``index`` (n_bodies, 6) (displacement, rotation vector), points at local
     ``offsets`` (n_bodies, n_points, 3) [m]; a + R (α × r + ω × (ω × r)) with ω, α the
     rotation vector's rates (small rotations)."""
-    R = _rotations(q[index[:, 3:6]])
+    from scipy.spatial.transform import Rotation
+
+    R = Rotation.from_rotvec(q[index[:, 3:6]]).as_matrix()
     a = q_tt[index[:, :3]]
     w = np.broadcast_to(q_t[index[:, 3:6]][:, None, :], offsets.shape)
     al = np.broadcast_to(q_tt[index[:, 3:6]][:, None, :], offsets.shape)

@@ -757,6 +757,10 @@ class WheelRailElement:
         blocks = 2 * np.arange(n_w)[:, None, None] + np.zeros((1, 2, 2), np.int64)
         self._block_rows = (blocks + np.arange(2)[None, :, None]).ravel()  # 2 × 2 blocks on the diagonal
         self._block_cols = (blocks + np.arange(2)[None, None, :]).ravel()
+        # the same blocks as (row, column, value) triplets for Exudyn's mass callback
+        self._M_triplets = np.zeros((self._block_rows.size, 3))
+        self._M_triplets[:, 0] = self._block_rows
+        self._M_triplets[:, 1] = self._block_cols
         nm = max(self.n_modes, 1)
         n = self.n_coordinates
         self._K = np.zeros((n, n))
@@ -765,9 +769,6 @@ class WheelRailElement:
         self._V = np.zeros((4 * n_w, nm))
         self._W = np.zeros((4 * n_w, nm))
         self.jacobian_evaluations = 0
-        self._M_triplets = np.zeros((self._block_rows.size, 3))
-        self._M_triplets[:, 0] = self._block_rows
-        self._M_triplets[:, 1] = self._block_cols
 
     def _normal_input(self, normal_mode: int | None) -> tuple[np.ndarray, int]:
         """The kernel's imposed normal forces and mode: mode −1 is every slot Hertzian,

@@ -7,12 +7,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from railbridge.simulate import _point_accelerations, _rotations
-
-
-def test_rotations_match_scipy_rotation_vectors():
-    theta = np.array([[0.0, 0.0, 0.0], [1e-3, -2e-3, 5e-4], [0.3, 0.1, -0.7]])
-    np.testing.assert_allclose(_rotations(theta), Rotation.from_rotvec(theta).as_matrix(), atol=1e-15)
+from railbridge.simulate import _point_accelerations
 
 
 def test_point_acceleration_is_the_second_derivative_of_the_point_position():
