@@ -5,9 +5,10 @@ of every verdict criterion and its change against the base run; asserts nothing.
 
     python benchmarks/convergence.py                  # base, dt/2, 2x cutoff (about 10 min)
     python benchmarks/convergence.py --end-time 2     # the first 2 s of each run
-    python benchmarks/convergence.py --no-rail-residual   # without the residual rail oscillators
+    python benchmarks/convergence.py --no-rail-residual   # without the residual rail models
     python benchmarks/convergence.py --time-step 1        # base run at 1 ms (dt/2 then 0.5 ms)
     python benchmarks/convergence.py --no-half-step --cutoff-factors 2 4   # is the 2x cutoff converged?
+    python benchmarks/convergence.py --rail-residual-shifts      # one residual oscillator per wheel
 
 The criteria are computed as the verdict computes them (railbridge.evaluate.verdict:
 EN 14363 filtering for Y/Q and ΣY, EN 1990 A2 filter for the deck acceleration), plus
@@ -57,6 +58,9 @@ def main() -> None:
     p.add_argument("--no-rail-residual", action="store_true",
                    help="structure.rail_residual = false (the modes alone under the wheels)")
     p.add_argument("--time-step", type=float, default=None, help="base time step [ms] (default: the scenario's)")
+    p.add_argument("--rail-residual-shifts", nargs="*", type=float, default=None,
+                   help="structure.rail_residual_shifts_hz [Hz] (default: the scenario's; none given: "
+                        "one oscillator per wheel)")
     p.add_argument("--no-half-step", action="store_true", help="leave out the dt/2 run")
     p.add_argument("--cutoff-factors", nargs="*", type=float, default=(2.0,),
                    help="cutoff multiples to run (default 2; e.g. 2 4 to see whether 2x has converged; "
@@ -67,8 +71,11 @@ def main() -> None:
         base = dataclasses.replace(base, solver=dataclasses.replace(base.solver, time_step=args.time_step * 1e-3))
     if args.no_rail_residual:
         base = dataclasses.replace(base, structure=dataclasses.replace(base.structure, rail_residual=False))
-    print(f"rail residual oscillators: {'off' if args.no_rail_residual else 'on'}; "
-          f"time step {base.solver.time_step * 1e3:g} ms")
+    if args.rail_residual_shifts is not None:
+        base = dataclasses.replace(base, structure=dataclasses.replace(
+            base.structure, rail_residual_shifts=tuple(args.rail_residual_shifts)))
+    print(f"rail residual: {'off' if args.no_rail_residual else 'on'} "
+          f"(shifts {list(base.structure.rail_residual_shifts)} Hz); time step {base.solver.time_step * 1e3:g} ms")
     cutoff = base.structure.mode_cutoff
     if cutoff is None:
         bridge, _ = structure_data(base)

@@ -86,6 +86,12 @@ class StructureSpec:
         "a residual rail oscillator under every wheel for what the truncated modes leave out of the rails' point "
         "receptance (static flexibility exact; the track's own modes lie above the 30 Hz cutoff, so without it "
         "the plain track is vertically rigid to the wheels; railbridge.structure.reduction)", default=True)
+    rail_residual_shifts: tuple[float, ...] = param(
+        "shift frequencies of the residual rail model's harmonic Ritz vectors: each adds four coordinates per "
+        "wheel and makes the model's rail receptance exact at that frequency too (80 Hz: the middle of the "
+        "track's sleeper-on-ballast band, 50-120 Hz, where the static residual alone misses up to 80 % of the "
+        "vertical receptance; benchmarks/rail_residual.py); empty: one oscillator per wheel",
+        unit="Hz", default=(80.0,), key="rail_residual_shifts_hz")
     start_before_bridge: float = param("train front ahead of the bridge start at t = 0", unit="m", ge=10.0,
                                        default=10.0, key="start_before_bridge_m")
     irregularity_ramp: float = param(

@@ -12,9 +12,10 @@ Pipeline (:func:`simulate`):
    carbody held at the scenario speed.
 4. **Contact**: contact tables for each wheel radius (cached), the irregularity profile
    over the whole modelled track, the wheel–rail element
-   (:mod:`railbridge.assembly.wheel_rail`) with a residual rail oscillator under every
-   wheel for the track flexibility the truncated modes leave out
-   (``structure.rail_residual``, default on). With ``contact.normal_coupling =
+   (:mod:`railbridge.assembly.wheel_rail`) with a residual rail model under every
+   wheel for the track flexibility and dynamics the truncated modes leave out
+   (``structure.rail_residual``, default on; six coordinates per wheel with the default
+   ``structure.rail_residual_shifts_hz = [80]``). With ``contact.normal_coupling =
    "constraint"`` the treads are then coupled by constraint equations instead of Hertz
    (:mod:`railbridge.assembly.constraint_contact`; applied after the pre-load, which it
    lifts to zero tread approach).
@@ -188,7 +189,9 @@ def build(scenario: Scenario) -> Model:
         from railbridge.structure.reduction import modal_basis
 
         basis = modal_basis(bridge, track, cutoff_Hz=scenario.structure.mode_cutoff,
-                            variant=scenario.structure.variant)
+                            variant=scenario.structure.variant,
+                            rail_residual_shifts_Hz=(scenario.structure.rail_residual_shifts
+                                                     if scenario.structure.rail_residual else ()))
     timings["structure_modes_s"] = time.perf_counter() - t0
 
     # contact tables, one per wheel radius
@@ -399,13 +402,13 @@ def _rolling_spin(element, mbs, nodes, q_structure, h_ws, V):
 
 def _structure_damping_force(element, basis, x_wheelsets, rates):
     """The structure's damping force of the rates ``rates`` (modal, then residual): the
-    modal damping 2ζω q̇ and each residual oscillator's C_r ḋ at its wheel."""
+    modal damping 2ζω q̇ and each residual rail model's C_ξ ξ̇ at its wheel."""
     nm = basis.n_modes
     out = np.empty_like(rates)
     out[:nm] = 2 * basis.damping_ratio * basis.omega * rates[:nm]
     if element.n_residual:
-        C_r = element.residual_matrices(np.repeat(x_wheelsets, 2))[:, 2]  # (n_wheels, 2, 2)
-        out[nm:] = np.einsum("wab,wb->wa", C_r, rates[nm:].reshape(-1, 2)).ravel()
+        C_r = element.residual_matrices(np.repeat(x_wheelsets, 2))[:, 2]  # (n_wheels, n_r, n_r)
+        out[nm:] = np.einsum("wab,wb->wa", C_r, rates[nm:].reshape(-1, C_r.shape[-1])).ravel()
     return out
 
 
@@ -594,9 +597,12 @@ def coordinate_names(model: Model) -> tuple[str, ...]:
     n_res = model.element.n_residual
     if n_res:
         index = model.element_index[-n_res:]
+        n_r = model.element.n_residual_per_wheel
         for iw, wheel in enumerate(model.wheel_ids):
-            names[index[2 * iw]] = f"rail_residual.{wheel}.d_y"
-            names[index[2 * iw + 1]] = f"rail_residual.{wheel}.d_z"
+            names[index[n_r * iw]] = f"rail_residual.{wheel}.d_y"
+            names[index[n_r * iw + 1]] = f"rail_residual.{wheel}.d_z"
+            for j in range(2, n_r):  # the shifted Ritz coordinates
+                names[index[n_r * iw + j]] = f"rail_residual.{wheel}.xi{j}"
     return tuple(names)
 
 

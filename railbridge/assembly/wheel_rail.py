@@ -242,9 +242,11 @@ def _build_element_kernel():
 
     @numba.njit(cache=True)
     def residual_oscillator(rail_x, rail_res, line, x, out):
-        """out (3, 2, 2) = the residual rail oscillator's stiffness K_r, mass M_r and
-        damping C_r under a wheel at x (ModalBasis.rail_residual_at, scalar form;
-        clamped to the first or last rail element off the table)."""
+        """out (3, n_r, n_r) = the residual rail model's stiffness K_ξ, mass M_ξ and
+        damping C_ξ under a wheel at x (ModalBasis.rail_residual_at, scalar form;
+        clamped to the first or last rail element off the table): the element's Ritz
+        blocks reduced with the Hermite weights, K_ξ = K_V⁻¹, M_ξ = K_ξ M_V K_ξ,
+        C_ξ = K_ξ C_V K_ξ."""
         xs = rail_x[line]
         n = xs.size
         e = np.searchsorted(xs, x, side="right") - 1
@@ -253,36 +255,28 @@ def _build_element_kernel():
         xi = min(max((x - xs[e]) / h, 0.0), 1.0)
         n1, n2, n3, n4, _, _, _, _ = hermite(xi, h)
         w = (n1, n2, n3, n4)
-        g = np.zeros((3, 2, 2))  # g0, g1, gc = nᵀ G n
+        n_r = out.shape[1]
+        g = np.zeros((3, n_r, n_r))  # K_V, M_V, C_V
         for j in range(3):
-            for a in range(2):
-                for b in range(2):
+            for A in range(n_r):
+                ra = 8 * (A // 2) + 4 * (A % 2)
+                for B in range(n_r):
+                    rb = 8 * (B // 2) + 4 * (B % 2)
                     acc = 0.0
                     for p in range(4):
                         for r in range(4):
-                            acc += w[p] * rail_res[line, e, j, 4 * a + p, 4 * b + r] * w[r]
-                    g[j, a, b] = acc
-        det = g[0, 0, 0] * g[0, 1, 1] - g[0, 0, 1] * g[0, 1, 0]
-        k00 = g[0, 1, 1] / det
-        k11 = g[0, 0, 0] / det
-        k01 = -g[0, 0, 1] / det
-        out[0, 0, 0] = k00
-        out[0, 0, 1] = out[0, 1, 0] = k01
-        out[0, 1, 1] = k11
-        for j in (1, 2):  # K g K, written out (2 × 2)
-            t00 = k00 * g[j, 0, 0] + k01 * g[j, 1, 0]
-            t01 = k00 * g[j, 0, 1] + k01 * g[j, 1, 1]
-            t10 = k01 * g[j, 0, 0] + k11 * g[j, 1, 0]
-            t11 = k01 * g[j, 0, 1] + k11 * g[j, 1, 1]
-            out[j, 0, 0] = t00 * k00 + t01 * k01
-            out[j, 0, 1] = t00 * k01 + t01 * k11
-            out[j, 1, 0] = t10 * k00 + t11 * k01
-            out[j, 1, 1] = t10 * k01 + t11 * k11
+                            acc += w[p] * rail_res[line, e, j, ra + p, rb + r] * w[r]
+                    g[j, A, B] = acc
+        k = np.linalg.inv(g[0])
+        out[0] = 0.5 * (k + k.T)
+        for j in (1, 2):
+            t = out[0] @ g[j] @ out[0]
+            out[j] = 0.5 * (t + t.T)
 
     @numba.njit(cache=True)
     def residual_matrices(rail_x, rail_res, px, out):
-        """out (n_w, 3, 2, 2): K_r, M_r, C_r of every wheel at px (n_w,) (line = wheel
-        index mod 2)."""
+        """out (n_w, 3, n_r, n_r): K_ξ, M_ξ, C_ξ of every wheel at px (n_w,) (line =
+        wheel index mod 2)."""
         for iw in range(px.size):
             residual_oscillator(rail_x, rail_res, iw % 2, px[iw], out[iw])
 
@@ -453,7 +447,8 @@ def _build_element_kernel():
         nr = nb + n_modes
         z = np.zeros(21)
         out = np.zeros(10)
-        osc = np.zeros((3, 2, 2))
+        n_r = 2 * (rail_res.shape[3] // 8)
+        osc = np.zeros((3, n_r, n_r))
         for i in range(Q.size):
             Q[i] = 0.0
         for i in range(n_ws):
@@ -466,8 +461,8 @@ def _build_element_kernel():
                     z[6 + c] = q_t[o + c]
                 e, xi, h = rail_element(rail_x, k, px) if n_modes > 0 else (-1, 0.0, 1.0)
                 modal_inputs(q, q_t, nb, n_modes, rail_shape, k, e, xi, h, z)
-                ir = nr + 2 * iw
-                if res_on:  # the residual rail oscillator adds to the modal rail state
+                ir = nr + n_r * iw
+                if res_on:  # the residual rail displacement ξ_0:2 adds to the modal rail state
                     z[12] += q[ir]
                     z[13] += q[ir + 1]
                     z[18] += q_t[ir]
@@ -480,11 +475,13 @@ def _build_element_kernel():
                 for c in range(6):
                     Q[o + c] += out[c]
                 modal_force(Q, nb, n_modes, rail_shape, k, e, xi, h, out[6], out[7], out[8], out[9])
-                if res_on:  # m d'' + c d' + k d = −(f_y, f_z), the wheel's force on the rail
+                if res_on:  # M ξ'' + C ξ' + K ξ = (−f_y, −f_z, 0, …), the wheel's force on the rail
                     residual_oscillator(rail_x, rail_res, k, px, osc)
-                    for a in range(2):
-                        Q[ir + a] = (-out[7 + a] - osc[0, a, 0] * q[ir] - osc[0, a, 1] * q[ir + 1]
-                                     - osc[2, a, 0] * q_t[ir] - osc[2, a, 1] * q_t[ir + 1])
+                    for a in range(n_r):
+                        acc = -out[7 + a] if a < 2 else 0.0
+                        for b in range(n_r):
+                            acc -= osc[0, a, b] * q[ir + b] + osc[2, a, b] * q_t[ir + b]
+                        Q[ir + a] = acc
                 if rows.shape[0] > iw:  # this wheel's share of Q: wheelset rows, then modes
                     for c in range(rows.shape[1]):
                         rows[iw, c] = 0.0
@@ -511,7 +508,8 @@ def _build_element_kernel():
         nb = 6 * n_ws
         nr = nb + n_modes
         nm = max(n_modes, 1)
-        osc = np.zeros((3, 2, 2))
+        n_r = 2 * (rail_res.shape[3] // 8)
+        osc = np.zeros((3, n_r, n_r))
         z0 = np.zeros(21)
         z = np.zeros(21)
         f0 = np.zeros(10)
@@ -536,7 +534,7 @@ def _build_element_kernel():
                 if n_modes > 0:
                     rail_shapes(rail_x, rail_shape, k, px, phi)
                 local_inputs(q, q_t, o, nb, n_modes, phi, z0)
-                ir = nr + 2 * iw
+                ir = nr + n_r * iw
                 if res_on:
                     z0[12] += q[ir]
                     z0[13] += q[ir + 1]
@@ -596,14 +594,16 @@ def _build_element_kernel():
                         W[col, m] = b0 * phi[1, m] + b1 * phi[2, m] + b2 * phi[3, m]
                 if not res_on:
                     continue
-                # the residual oscillator d = (d_y, d_z): it enters the wheel as local
-                # inputs 12, 13 (and its rates as 18, 19), and its rows carry −(f_y, f_z)
-                # − K_r(x) d − C_r(x) ḋ (their x-derivative by a forward difference)
+                # the residual rail model ξ: ξ_0:2 enters the wheel as local inputs 12, 13
+                # (and its rates as 18, 19), and its rows carry (−f_y, −f_z, 0, …)
+                # − K_ξ(x) ξ − C_ξ(x) ξ̇ (their x-derivative by a forward difference)
                 for x_, sign in ((px + steps[0], -1.0), (px, 1.0)):
                     residual_oscillator(rail_x, rail_res, k, x_, osc)
-                    for a in range(2):
-                        K[ir + a, o] += sign * (osc[0, a, 0] * q[ir] + osc[0, a, 1] * q[ir + 1]
-                                                + osc[2, a, 0] * q_t[ir] + osc[2, a, 1] * q_t[ir + 1]) / steps[0]
+                    for a in range(n_r):
+                        acc = 0.0
+                        for b in range(n_r):
+                            acc += osc[0, a, b] * q[ir + b] + osc[2, a, b] * q_t[ir + b]
+                        K[ir + a, o] += sign * acc / steps[0]
                 for r in range(6):
                     for b in range(2):
                         K[o + r, ir + b] += J[r, 12 + b]
@@ -614,13 +614,17 @@ def _build_element_kernel():
                                               + phi[2, m] * J[8, 12 + b] + phi[3, m] * J[9, 12 + b])
                         D[nb + m, ir + b] -= (phi[0, m] * J[6, 18 + b] + phi[1, m] * J[7, 18 + b]
                                               + phi[2, m] * J[8, 18 + b] + phi[3, m] * J[9, 18 + b])
+                for a in range(n_r):
+                    for b in range(n_r):
+                        K[ir + a, ir + b] -= osc[0, a, b]
+                        D[ir + a, ir + b] -= osc[2, a, b]
                 for a in range(2):
                     for c in range(6):
                         K[ir + a, o + c] -= J[7 + a, c]
                         D[ir + a, o + c] -= J[7 + a, 6 + c]
                     for b in range(2):
-                        K[ir + a, ir + b] -= J[7 + a, 12 + b] + osc[0, a, b]
-                        D[ir + a, ir + b] -= J[7 + a, 18 + b] + osc[2, a, b]
+                        K[ir + a, ir + b] -= J[7 + a, 12 + b]
+                        D[ir + a, ir + b] -= J[7 + a, 18 + b]
                     for m in range(n_modes):
                         K[ir + a, nb + m] -= V[4 * iw + 1 + a, m]
                         D[ir + a, nb + m] -= W[4 * iw + 1 + a, m]
@@ -672,15 +676,17 @@ class WheelRailElement:
         then the rail acts at its axis only, which is also reciprocal.
     rail_residual
         The basis' rail residual blocks (:attr:`ModalBasis.rail_residual`), or None.
-        Given, every wheel gets a residual rail oscillator: two more coordinates
-        d = (d_y, d_z) (after the modal ones, wheel by wheel) that add to the modal rail
-        displacement under it and obey M_r d̈ + C_r ḋ + K_r d = −(f_y, f_z), with the
-        2 × 2 K_r, M_r, C_r of the wheel's position (:meth:`ModalBasis.rail_residual_at`):
-        the truncated modes' share of the rail's point receptance (static flexibility
-        exact). The element supplies −K_r d − C_r ḋ; the mass M_r(x) is the
-        ``massMatrixUserFunction`` of a separate object on the residual node
-        (:func:`add_wheel_rail_element`). Coupling between wheels through the
-        truncated modes (neighbouring axle, other rail) is left out.
+        Given, every wheel gets a residual rail model: n_r = 2p more coordinates ξ
+        (after the modal ones, wheel by wheel) whose first two, (d_y, d_z), add to the
+        modal rail displacement under it, with M_ξ ξ̈ + C_ξ ξ̇ + K_ξ ξ = (−f_y, −f_z, 0, …)
+        and the n_r × n_r K_ξ, M_ξ, C_ξ of the wheel's position
+        (:meth:`ModalBasis.rail_residual_at`): the truncated modes' share of the rail's
+        point receptance (static flexibility exact; p = 1 is one oscillator per wheel,
+        each shift frequency of the basis adds two more coordinates per direction that
+        match the harmonic response there). The element supplies −K_ξ ξ − C_ξ ξ̇; the
+        mass M_ξ(x) is the ``massMatrixUserFunction`` of a separate object on the
+        residual node (:func:`add_wheel_rail_element`). Coupling between wheels
+        through the truncated modes (neighbouring axle, other rail) is left out.
 
     Imposed normal forces (the hook of :mod:`railbridge.assembly.constraint_contact`):
     ``normal_mode`` −1 (default) makes every contact slot Hertzian; a value of
@@ -713,7 +719,9 @@ class WheelRailElement:
         self.n_modes = int(self.rail_shape.shape[-1]) if self.rail_shape.size else 0
         if self.rail_residual is not None and not self.n_modes:
             raise ValueError("a rail residual needs the structure's modes (rigid track has none)")
-        self.n_residual = 2 * n_w if self.rail_residual is not None else 0
+        self.n_residual_per_wheel = (2 * (self.rail_residual.shape[-1] // 8)
+                                     if self.rail_residual is not None else 0)
+        self.n_residual = self.n_residual_per_wheel * n_w
         self.n_coordinates = 6 * n_ws + self.n_modes + self.n_residual
         rail_res = (np.ascontiguousarray(self.rail_residual, float) if self.rail_residual is not None
                     else np.zeros((2, 1, 3, 8, 8)))
@@ -752,11 +760,12 @@ class WheelRailElement:
         self.wheel_rows = np.zeros((n_w, 6 + self.n_modes))
         self._no_rows = np.zeros((0, 6 + self.n_modes))
         self._element, self._jacobian, self._residual_matrices = compiled_element()
-        self._osc = np.zeros((n_w, 3, 2, 2))
+        n_r = max(self.n_residual_per_wheel, 2)
+        self._osc = np.zeros((n_w, 3, n_r, n_r))
         self._M_res = np.zeros((self.n_residual, self.n_residual))
-        blocks = 2 * np.arange(n_w)[:, None, None] + np.zeros((1, 2, 2), np.int64)
-        self._block_rows = (blocks + np.arange(2)[None, :, None]).ravel()  # 2 × 2 blocks on the diagonal
-        self._block_cols = (blocks + np.arange(2)[None, None, :]).ravel()
+        blocks = n_r * np.arange(n_w)[:, None, None] + np.zeros((1, n_r, n_r), np.int64)
+        self._block_rows = (blocks + np.arange(n_r)[None, :, None]).ravel()  # n_r × n_r blocks on the diagonal
+        self._block_cols = (blocks + np.arange(n_r)[None, None, :]).ravel()
         # the same blocks as (row, column, value) triplets for Exudyn's mass callback
         self._M_triplets = np.zeros((self._block_rows.size, 3))
         self._M_triplets[:, 0] = self._block_rows
@@ -815,15 +824,15 @@ class WheelRailElement:
         return K, D
 
     def residual_matrices(self, px: np.ndarray | None = None) -> np.ndarray:
-        """(n_wheels, 3, 2, 2): K_r [N/m], M_r [kg] and C_r [N s/m] of every wheel's
-        residual oscillator at wheel positions ``px`` (n_wheels,) [m]; default: the
+        """(n_wheels, 3, n_r, n_r): K_ξ [N/m], M_ξ [kg] and C_ξ [N s/m] of every wheel's
+        residual rail model at wheel positions ``px`` (n_wheels,) [m]; default: the
         positions of the last evaluation. A work array, overwritten by the next call."""
         x = self.rail_state[:, 3] if px is None else np.asarray(px, float)
         self._residual_matrices(self._rail_x, self._rail_res, x, self._osc)
         return self._osc
 
     def residual_mass(self, px: np.ndarray | None = None) -> np.ndarray:
-        """The residual oscillators' mass matrix (n_residual, n_residual) [kg], block
+        """The residual rail models' mass matrix (n_residual, n_residual) [kg], block
         diagonal, at ``px`` as in :meth:`residual_matrices`. A work array."""
         self._M_res[self._block_rows, self._block_cols] = self.residual_matrices(px)[:, 1].ravel()
         return self._M_res

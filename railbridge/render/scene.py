@@ -190,13 +190,15 @@ class CrossingScene:
         return np.asarray(mbs.systemData.GetODE2Coordinates(configuration=self._exu.ConfigurationType.Visualization))
 
     def residual_bowls(self, q: np.ndarray, x: np.ndarray) -> np.ndarray:
-        """The residual rail oscillators' displacement (u_y, u_z) [m] drawn along each
+        """The residual rail models' displacement (u_y, u_z) [m] drawn along each
         rail at ``x``: (2, n, 2), zero without them (module docstring)."""
         x = np.asarray(x, float)
         out = np.zeros((2, x.size, 2))
         if self._res is None:
             return out
-        d = np.asarray(q[self._res], float).reshape(-1, 2, 2)  # (wheelset, rail, (y, z))
+        n_r = self.model.element.n_residual_per_wheel
+        # (wheelset, rail, (y, z)): the first two coordinates of each wheel's residual model
+        d = np.asarray(q[self._res], float).reshape(-1, 2, n_r)[:, :, :2]
         xw = self._wheel_ref + np.asarray(q[self._wheel_x], float)
         for i, xi in enumerate(xw):
             r = np.abs(x - xi) / RESIDUAL_BOWL

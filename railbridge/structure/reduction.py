@@ -91,17 +91,24 @@ class ModalBasis:
         reciprocity the static deflection at midspan s missed by the modes under a force
         F_z at rail point x is r_s(x) F_z.
     rail_residual
-        ``(n_lines, n_x − 1, 3, 8, 8)`` or ``None``: what the truncated modes leave out
-        of the rails' point receptance, per rail element e (nodes e, e + 1) as three
-        8 × 8 blocks over the Hermite DOFs of the two nodes, in the order (u_y, u_y') at
-        node e, (u_y, u_y') at node e + 1, then the same for u_z: the residual flexibility
-        G0 = Eᵀ R [m/N], its second moment G1 = Rᵀ M R [m²/N² kg] and its damping
-        Gc = Rᵀ C R [m²/N² N s/m], with R = K⁻¹ E − Φ Ω⁻² Φᵀ E the static response
-        outside the modes to unit loads E on those DOFs (modal truncation
-        augmentation: R spans the truncated modes, so G0 = Σ φφᵀ/ω² and
-        G1 = Σ φφᵀ/ω⁴ over them; Dickens, Nakagawa & Wittbrodt, *Comput. Struct.* 62,
-        1997). :meth:`rail_residual_at` turns them into the 2 × 2 (y, z) stiffness, mass
-        and damping of the residual rail oscillator under a wheel.
+        ``(n_lines, n_x − 1, 3, 8p, 8p)`` or ``None``: what the truncated modes leave out
+        of the rails' point receptance, as a Ritz subspace per rail element e (nodes
+        e, e + 1). Its vectors are the responses outside the modes to unit loads E on the
+        element's Hermite DOFs, ordered (u_y, u_y') at node e, (u_y, u_y') at node e + 1,
+        then the same for u_z (8 loads), in p groups: first the static response
+        R = K⁻¹ E − Φ Ω⁻² Φᵀ E (modal truncation augmentation; Dickens, Nakagawa &
+        Wittbrodt, *Comput. Struct.* 62, 1997), then for every shift frequency f_s of
+        ``rail_residual_shifts`` the real and imaginary parts of the harmonic response
+        (K − ω_s² M + iω_s C)⁻¹ E with its components along the modes removed
+        (X − Φ Φᵀ M X), so p = 1 + 2 n_shifts. The three blocks are the Galerkin
+        projections Vᵀ K V [m/N], Vᵀ M V [m²/N² kg] and Vᵀ C V [m²/N² N s/m] (the first
+        group's stiffness block is Eᵀ R, the residual static flexibility, exactly).
+        Without shifts (p = 1) they are G0 = Σ φφᵀ/ω², G1 = Σ φφᵀ/ω⁴ and Rᵀ C R over the
+        truncated modes. :meth:`rail_residual_at` turns them into the residual rail
+        model under a wheel.
+    rail_residual_shifts
+        ``(n_shifts,)`` the shift frequencies of ``rail_residual`` [Hz] (empty: the
+        static residual alone).
     """
 
     frequencies_Hz: np.ndarray  # noqa: N815 - unit suffix, as in the modes JSON
@@ -113,6 +120,7 @@ class ModalBasis:
     damping_matrix: np.ndarray | None = None
     midspan_residual: np.ndarray | None = None
     rail_residual: np.ndarray | None = None
+    rail_residual_shifts: np.ndarray = field(default_factory=lambda: np.zeros(0))
     info: dict = field(default_factory=dict)
 
     @property
@@ -150,7 +158,7 @@ class ModalBasis:
             dm,
             res,
             None,
-            dict(self.info, cutoff_Hz=f_max),
+            info=dict(self.info, cutoff_Hz=f_max),
         )
 
     def rail_table(self) -> dict[str, np.ndarray]:
@@ -208,18 +216,35 @@ class ModalBasis:
         f = np.asarray(force, float)
         return phi[0] * f[0] + phi[1] * f[1] + phi[2] * f[2] + phi[3] * moment_x
 
-    def rail_residual_at(self, line: int, x: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The residual rail oscillator under a wheel at ``x`` [m] on ``line``: its 2 × 2
-        (y, z) stiffness K_r [N/m], mass M_r [kg] and damping C_r [N s/m].
+    @property
+    def rail_residual_size(self) -> int:
+        """Coordinates of the residual rail model under one wheel: 2 p (0 without)."""
+        return 0 if self.rail_residual is None else 2 * (self.rail_residual.shape[-1] // 8)
 
-        The residual receptance at the point, from the element's blocks and the Hermite
-        weights n (the load at x is the consistent nodal load nᵀ F), is expanded in
-        frequency, H_r(ω) ≈ g0 + ω² g1 − iω gc with g = nᵀ G n; the oscillator
-        (K_r − ω² M_r + iω C_r)⁻¹ with K_r = g0⁻¹, M_r = K_r g1 K_r, C_r = K_r gc K_r
-        has the same expansion to that order (static flexibility exact, second moment
-        and damping to first order). Off the rails, or without ``rail_residual``: zeros.
+    def rail_residual_at(self, line: int, x: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The residual rail model under a wheel at ``x`` [m] on ``line``: its
+        (2p × 2p) stiffness K_ξ [N/m], mass M_ξ [kg] and damping C_ξ [N s/m].
+
+        The load of the wheel at x is the consistent nodal load of the Hermite weights n,
+        so the wheel's Ritz vectors are V n per group, and the reduced matrices
+        K_V = (I_p ⊗ n)ᵀ B_K (I_p ⊗ n), M_V and C_V likewise from the element's blocks.
+        Its coordinates are ξ = K_V η (η the Ritz amplitudes): since K R = E − M Φ Φᵀ E
+        and the vectors are M-orthogonal to the modes, the first block row of K_V is the
+        vectors' load projection, so in ξ the wheel's force acts on ξ_0:2 alone and ξ_0:2
+        is the rail's residual displacement (y, z) under it:
+
+            M_ξ ξ̈ + C_ξ ξ̇ + K_ξ ξ = (f_y, f_z, 0, …),   K_ξ = K_V⁻¹, M_ξ = K_ξ M_V K_ξ,
+            C_ξ = K_ξ C_V K_ξ.
+
+        Its static flexibility is exact (K_V's first block, Eᵀ R). Without shifts this is
+        the single oscillator K_r = g0⁻¹, M_r = K_r g1 K_r, C_r = K_r gc K_r, whose
+        receptance matches the truncated modes' static flexibility and their second
+        moment; the shifted vectors make it match the harmonic response at the shifts
+        too (``benchmarks/rail_residual.py``). Off the rails, or without
+        ``rail_residual``: zeros.
         """
-        z = np.zeros((2, 2))
+        n_r = max(self.rail_residual_size, 2)
+        z = np.zeros((n_r, n_r))
         if self.rail_residual is None:
             return z, z.copy(), z.copy()
         e, xi, h, on = self.locate(line, np.array([float(x)]))
@@ -228,9 +253,10 @@ class ModalBasis:
         n1, n2, n3, n4 = (float(w[0]) for w in hermite_weights(xi, h)[:4])
         N = np.zeros((8, 2))
         N[:4, 0] = N[4:, 1] = (n1, n2, n3, n4)
-        g0, g1, gc = (N.T @ self.rail_residual[line, e[0], j] @ N for j in range(3))
-        k = np.linalg.inv(g0)
-        return k, k @ g1 @ k, k @ gc @ k
+        T = np.kron(np.eye(n_r // 2), N)
+        KV, MV, CV = (T.T @ self.rail_residual[line, e[0], j] @ T for j in range(3))
+        k = np.linalg.inv(KV)
+        return k, k @ MV @ k, k @ CV @ k
 
     def to_arrays(self) -> dict[str, np.ndarray]:
         out = {
@@ -247,6 +273,7 @@ class ModalBasis:
             out["midspan_residual"] = self.midspan_residual
         if self.rail_residual is not None:
             out["rail_residual"] = self.rail_residual
+            out["rail_residual_shifts_Hz"] = np.asarray(self.rail_residual_shifts, float)
         return out
 
     @classmethod
@@ -261,7 +288,8 @@ class ModalBasis:
             a.get("damping_matrix"),
             a.get("midspan_residual"),
             a.get("rail_residual"),
-            dict(info or {}),
+            np.asarray(a.get("rail_residual_shifts_Hz", np.zeros(0)), float),
+            info=dict(info or {}),
         )
 
 
@@ -310,17 +338,26 @@ def rail_load_vector(model: StructureModel, line: int, x: float, component: int)
 
 
 def _rail_residual(model: StructureModel, lu, shapes: np.ndarray, omega: np.ndarray, lines: np.ndarray,
-                   chunk: int = 64) -> np.ndarray:
+                   shifts_Hz=(), nodes_per_chunk: int = 64) -> np.ndarray:
     """The rail residual blocks (``ModalBasis.rail_residual``) of every element of every
     line. Each table channel (u_y, u_y', u_z, u_z') reads one DOF with a sign, so
-    its unit load is that signed DOF vector; R = K⁻¹ E − Φ Ω⁻² Φᵀ E per node, a chunk of
-    consecutive nodes at a time (one node of overlap), and the blocks of neighbouring
-    nodes from Eᵀ R, Rᵀ M R and Rᵀ C R."""
+    its unit load is that signed DOF vector. A chunk of consecutive nodes at a time (one
+    node of overlap): the static responses outside the modes R = K⁻¹ E − Φ Ω⁻² Φᵀ E and,
+    per shift, the harmonic ones (K − ω_s² M + iω_s C)⁻¹ E less their modal components;
+    then per element the Galerkin blocks over its two nodes' vectors."""
+    import scipy.sparse.linalg as sla
+
     chans = (1, 4, 2, 5)  # per node: u_y, u_y', u_z, u_z'
-    order = [0, 1, 4, 5, 2, 3, 6, 7]  # (node e: y y' z z', node e+1: ...) -> block order
+    order = np.array([0, 1, 4, 5, 2, 3, 6, 7])  # (node e: y y' z z', node e+1: ...) -> block order
     n_lines, n_x = lines.shape
-    out = np.zeros((n_lines, n_x - 1, 3, 8, 8))
+    shift_lu = []
+    for fs in shifts_Hz:
+        ws = 2 * np.pi * float(fs)
+        shift_lu.append(sla.splu((model.K - ws * ws * model.M + 1j * ws * model.C).tocsc()))
+    p = 1 + 2 * len(shift_lu)
+    out = np.zeros((n_lines, n_x - 1, 3, 8 * p, 8 * p))
     inv_w2 = 1.0 / omega**2
+    chunk = max(8, nodes_per_chunk // p)  # the same memory per chunk for every p
     for li in range(n_lines):
         a0 = 0
         while a0 < n_x - 1:
@@ -336,14 +373,21 @@ def _rail_residual(model: StructureModel, lu, shapes: np.ndarray, omega: np.ndar
             E = np.zeros((model.n_dofs, idx.size))
             ok = idx >= 0
             E[idx[ok], np.flatnonzero(ok)] = sgn[ok]
-            R = lu.solve(E) - shapes @ (inv_w2[:, None] * (shapes.T @ E))  # fixed DOFs: zero columns
-            G0 = E.T @ R
-            G1 = R.T @ (model.M @ R)
-            Gc = R.T @ (model.C @ R)
+            groups = [lu.solve(E) - shapes @ (inv_w2[:, None] * (shapes.T @ E))]  # fixed DOFs: zero columns
+            for slu in shift_lu:
+                X = slu.solve(E.astype(complex))
+                for part in (X.real, X.imag):
+                    groups.append(part - shapes @ (shapes.T @ (model.M @ part)))
+            V = np.hstack(groups)  # group g, local load j -> column g * n_loads + j
+            KV, MV, CV = model.K @ V, model.M @ V, model.C @ V
+            ER = E.T @ groups[0]  # the residual static flexibility, exactly
+            n_loads = idx.size
             for e in range(a1 - a0):
-                sel = np.arange(4 * e, 4 * e + 8)[order]
-                for j, G in enumerate((G0, G1, Gc)):
-                    out[li, a0 + e, j] = G[np.ix_(sel, sel)]
+                sel = np.concatenate([g * n_loads + 4 * e + order for g in range(p)])
+                Ve = V[:, sel]
+                for j, W in enumerate((KV, MV, CV)):
+                    out[li, a0 + e, j] = Ve.T @ W[:, sel]
+                out[li, a0 + e, 0, :8, :8] = ER[np.ix_(4 * e + order, 4 * e + order)]
             a0 = a1
     # symmetric by construction up to round-off
     return 0.5 * (out + np.swapaxes(out, -1, -2))
@@ -359,6 +403,7 @@ def basis_from_model(
     project_damping: bool = True,
     static_correction: bool = True,
     rail_residual: bool = True,
+    rail_residual_shifts_Hz=(),
 ) -> ModalBasis:
     """Modal basis of an assembled model up to ``cutoff_Hz``.
 
@@ -381,8 +426,11 @@ def basis_from_model(
         vertical displacement; one sparse factorisation of K).
     rail_residual
         Also compute ``rail_residual`` (what the truncated modes leave out of the rails'
-        point receptance, for the residual rail oscillator under each wheel) along the
+        point receptance, for the residual rail model under each wheel) along the
         tabulated lines.
+    rail_residual_shifts_Hz
+        Shift frequencies [Hz] of the residual's harmonic Ritz vectors (two more
+        coordinates per wheel and direction each; ``ModalBasis.rail_residual``).
     """
     import scipy.sparse.linalg as sla
 
@@ -418,7 +466,7 @@ def basis_from_model(
         R = G - shapes @ (shapes[idx].T / omega[:, None] ** 2)
         residual = np.stack([_nodal_table(model, R, np.asarray(row)) for row in lines])
     if rail_residual:
-        rail_res = _rail_residual(model, lu, shapes, omega, np.asarray(lines))
+        rail_res = _rail_residual(model, lu, shapes, omega, np.asarray(lines), rail_residual_shifts_Hz)
     return ModalBasis(
         freqs,
         zeta,
@@ -429,7 +477,8 @@ def basis_from_model(
         dmat,
         residual,
         rail_res,
-        {"cutoff_Hz": cutoff_Hz, "n_dofs": model.n_dofs, "variant": model.variant},
+        np.asarray(rail_residual_shifts_Hz if rail_residual else (), float),
+        info={"cutoff_Hz": cutoff_Hz, "n_dofs": model.n_dofs, "variant": model.variant},
     )
 
 
@@ -440,6 +489,7 @@ def modal_basis(
     cutoff_Hz: float | None = None,
     variant: str = "full",
     project_damping: bool = True,
+    rail_residual_shifts_Hz=(),
     use_cache: bool = True,
 ) -> ModalBasis:
     """The cached modal basis of a bridge with its track.
@@ -453,6 +503,9 @@ def modal_basis(
         Cutoff frequency [Hz]; default ``bridge.modal.cutoff_frequency``.
     variant
         ``"full"`` (deck + piers + track) or ``"deck_track"`` (rigid supports).
+    rail_residual_shifts_Hz
+        Shift frequencies of the rail residual's harmonic Ritz vectors [Hz]
+        (:attr:`ModalBasis.rail_residual`; empty: the static residual alone).
     use_cache
         Read/write the modes in the on-disk cache (:mod:`railbridge.cache`), keyed by the
         bridge and track data, variant, cutoff and :data:`BASIS_VERSION`.
@@ -464,9 +517,14 @@ def modal_basis(
     if f_cut <= 0:
         raise ValueError(f"cutoff frequency must be > 0 Hz, got {f_cut:g}")
 
+    shifts = [float(f) for f in rail_residual_shifts_Hz]
+    if any(not f > 0 for f in shifts):
+        raise ValueError(f"rail residual shift frequencies must be > 0 Hz, got {shifts}")
+
     def compute():
         model = build_model(bridge, track, variant)
-        return basis_from_model(model, f_cut, bridge.modal.damping_ratio, project_damping=project_damping).to_arrays()
+        return basis_from_model(model, f_cut, bridge.modal.damping_ratio, project_damping=project_damping,
+                                rail_residual_shifts_Hz=shifts).to_arrays()
 
     key = {
         "bridge": bridge,
@@ -476,6 +534,8 @@ def modal_basis(
         "project_damping": project_damping,
         "version": BASIS_VERSION,
     }
+    if shifts:  # (keyed only when given: the static residual's blocks are unchanged by them)
+        key["rail_residual_shifts_Hz"] = shifts
     arrays = cached_arrays("structure-modes", key, compute) if use_cache else compute()
     return ModalBasis.from_arrays(
         arrays, {"cutoff_Hz": f_cut, "variant": variant, "bridge": bridge.name, "track": track.name}

@@ -117,13 +117,13 @@ def test_static_rail_deflection_under_a_wagon_is_near_the_finite_element_one():
     for iw, (line, x) in enumerate(wheels):
         w_fe = rail_load_vector(fe, line, x, 2) @ u
         # rail_state holds the rail's vertical position under the wheel (modes + residual)
-        modes_only = el.rail_state[iw, 1] - q[-el.n_residual + 2 * iw + 1]
+        modes_only = el.rail_state[iw, 1] - q[-el.n_residual + el.n_residual_per_wheel * iw + 1]
         assert abs(modes_only / w_fe) < 0.05  # the modes alone: the plain track is rigid
         assert el.rail_state[iw, 1] == pytest.approx(w_fe, rel=0.06), iw
 
 
 def test_element_residual_oscillators_are_the_basis_ones():
-    # the element's compiled K_r, M_r, C_r (scalar form) against ModalBasis.rail_residual_at,
+    # the element's compiled K_ξ, M_ξ, C_ξ (scalar form) against ModalBasis.rail_residual_at,
     # the form tests/unit/test_rail_residual.py checks against the finite-element model
     from railbridge.simulate import build
 
@@ -135,5 +135,7 @@ def test_element_residual_oscillators_are_the_basis_ones():
         for mine, ref in zip(mats[iw], m.basis.rail_residual_at(iw % 2, xw), strict=True):
             np.testing.assert_allclose(mine, ref, rtol=1e-10, atol=1e-12 * np.abs(ref).max())
     M = el.residual_mass(x)
-    np.testing.assert_array_equal(M[:2, :2], mats[0, 1])
-    assert not M[:2, 2:].any()
+    n_r = el.n_residual_per_wheel
+    assert n_r == 6  # the default residual: the static vectors and one harmonic shift
+    np.testing.assert_array_equal(M[:n_r, :n_r], mats[0, 1])
+    assert not M[:n_r, n_r:].any()

@@ -38,7 +38,8 @@ def _perturbed_state(model, seed=1):
     scale = np.tile([1.0, 1.0, 0.1, 1e-2, 1e-2, 1e-2], nb // 6)
     q[:nb] += rng.normal(0.0, 1e-4, nb) * scale
     q_t[:nb] += rng.normal(0.0, 1e-2, nb)
-    q[nb:] *= 1.0 + 0.1 * rng.normal(size=ns)
+    # 3 %: the rails' 1.3 mm static deflection moves by less than the Hertz approach
+    q[nb:] *= 1.0 + 0.03 * rng.normal(size=ns)
     q_t[nb:] += rng.normal(0.0, 1e-4, ns)
     return q, q_t
 

@@ -95,6 +95,43 @@ def test_point_receptance_with_residual_oscillator(piece, line, x, comp):
     assert err_modal[-1] > 0.8
 
 
+@pytest.fixture(scope="module")
+def piece_shifted(piece):
+    """The same piece with the residual's harmonic Ritz vectors at 80 Hz."""
+    model, _ = piece
+    bridge = load(models_dir() / "bridges" / "viaduct_22x25.toml")
+    return model, basis_from_model(model, 30.0, bridge.modal.damping_ratio, rail_residual_shifts_Hz=[80.0])
+
+
+@pytest.mark.parametrize("line,x", POINTS)
+def test_shifted_residual_keeps_the_static_flexibility_and_matches_the_vertical_receptance(piece, piece_shifted,
+                                                                                          line, x):
+    """With one shift (6 coordinates per wheel) the vertical point receptance of modes
+    plus residual follows the finite-element one in complex value, not only in |H|:
+    measured 0.1–0.2 % at 20 Hz, 2.4–4.2 % at 50 Hz, 0.1 % at the 80 Hz shift (9–15 %
+    at 100 Hz), where the single oscillator is 19 %, 72–75 % off. Its static
+    flexibility stays the static residual's."""
+    model, basis = piece_shifted
+    _, plain = piece
+    assert basis.rail_residual_size == 6 and plain.rail_residual_size == 2
+    K, M, C = basis.rail_residual_at(line, x)
+    K1 = plain.rail_residual_at(line, x)[0]
+    # the first two coordinates are the rail's displacement: their static flexibility
+    np.testing.assert_allclose(np.linalg.inv(K)[:2, :2], np.linalg.inv(K1), rtol=1e-9, atol=0)
+    f = rail_load_vector(model, line, x, 2)
+    phi = basis.at(line, np.array([x]))[0][2]
+    W2 = np.diag(basis.omega**2)
+    errors = {}
+    for fr in (10.0, 20.0, 50.0, 80.0):
+        om = 2 * np.pi * fr
+        h_full = f @ sla.spsolve((model.K - om**2 * model.M + 1j * om * model.C).tocsc(), f.astype(complex))
+        h_modal = phi @ np.linalg.solve(W2 - om**2 * np.eye(W2.shape[0]) + 1j * om * basis.damping_matrix, phi)
+        h_res = np.linalg.inv(K - om**2 * M + 1j * om * C)[1, 1]
+        errors[fr] = abs(h_modal + h_res - h_full) / abs(h_full)
+    assert max(errors.values()) < 0.05, errors
+    assert errors[80.0] < 0.01, errors
+
+
 def test_truncated_basis_has_no_rail_residual(piece):
     # ModalBasis.truncated cannot carry the damping block over exactly (it would need the
     # coupling of the dropped modes with the residual through C), so it drops it rather
