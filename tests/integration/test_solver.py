@@ -32,7 +32,7 @@ def _oscillator(load=None):
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
     node = mbs.AddNode(Node1D(referenceCoordinates=[0.0], initialCoordinates=[X0]))
-    mbs.AddObject(Mass1D(nodeNumber=node, physicsMass=M))
+    mbs.AddObject(Mass1D(nodeNumber=node, mass=M))
     ground = mbs.AddNode(NodePointGround())
     m0 = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
     m1 = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=0))
