@@ -61,6 +61,8 @@ def main() -> None:
     p.add_argument("--rail-residual-shifts", nargs="*", type=float, default=None,
                    help="structure.rail_residual_shifts_hz [Hz] (default: the scenario's; none given: "
                         "one oscillator per wheel)")
+    p.add_argument("--full-modal-damping", action="store_true",
+                   help="structure.full_modal_damping = true (the full projected damping matrix)")
     p.add_argument("--no-half-step", action="store_true", help="leave out the dt/2 run")
     p.add_argument("--cutoff-factors", nargs="*", type=float, default=(2.0,),
                    help="cutoff multiples to run (default 2; e.g. 2 4 to see whether 2x has converged; "
@@ -71,11 +73,15 @@ def main() -> None:
         base = dataclasses.replace(base, solver=dataclasses.replace(base.solver, time_step=args.time_step * 1e-3))
     if args.no_rail_residual:
         base = dataclasses.replace(base, structure=dataclasses.replace(base.structure, rail_residual=False))
+    if args.full_modal_damping:
+        base = dataclasses.replace(base, structure=dataclasses.replace(base.structure, full_modal_damping=True))
     if args.rail_residual_shifts is not None:
         base = dataclasses.replace(base, structure=dataclasses.replace(
             base.structure, rail_residual_shifts=tuple(args.rail_residual_shifts)))
     print(f"rail residual: {'off' if args.no_rail_residual else 'on'} "
-          f"(shifts {list(base.structure.rail_residual_shifts)} Hz); time step {base.solver.time_step * 1e3:g} ms")
+          f"(shifts {list(base.structure.rail_residual_shifts)} Hz); modal damping "
+          f"{'full' if base.structure.full_modal_damping else 'diagonal'}; "
+          f"time step {base.solver.time_step * 1e3:g} ms")
     cutoff = base.structure.mode_cutoff
     if cutoff is None:
         bridge, _ = structure_data(base)

@@ -86,6 +86,9 @@ class StructureSpec:
         "a residual rail oscillator under every wheel for what the truncated modes leave out of the rails' point "
         "receptance (static flexibility exact; the track's own modes lie above the 30 Hz cutoff, so without it "
         "the plain track is vertically rigid to the wheels; railbridge.structure.reduction)", default=True)
+    full_modal_damping: bool = param(
+        "the structure's full modal damping matrix 2ζω + Φᵀ C Φ (the pad and ballast dampers couple the track "
+        "modes) instead of its diagonal", default=False)
     rail_residual_shifts: tuple[float, ...] = param(
         "shift frequencies of the residual rail model's harmonic Ritz vectors: each adds four coordinates per "
         "wheel and makes the model's rail receptance exact at that frequency too (80 Hz: the middle of the "

@@ -47,6 +47,20 @@ def _container(mat: sp.spmatrix) -> exu.MatrixContainer:
     return mc
 
 
+def _no_user_force_jacobian(n: int) -> Callable:
+    """A ``jacobianUserFunction`` for an ObjectGenericODE2 without a user force: the
+    user force's (zero) share, as one zero sparse triplet in the format of the object's
+    sparse matrices."""
+    zero = np.array([[0, 0, 0.0]])
+
+    def uf(mbs, t, itemNumber, q, q_t, fODE2, fODE2_t):  # noqa: ARG001 - Exudyn signature
+        mc = exu.MatrixContainer()
+        mc.SetWithSparseMatrixCSR(n, n, zero)
+        return mc
+
+    return uf
+
+
 def build_modal_structure(
     mbs: exu.MainSystem,
     basis: ModalBasis,
@@ -96,6 +110,12 @@ def build_modal_structure(
     kwargs = {}
     if force_user_function is not None:
         kwargs["forceUserFunction"] = force_user_function
+    else:
+        # Exudyn adds M, D and K to the Newton matrix analytically once a Jacobian user
+        # function exists, which then only has the (here absent) user force's share;
+        # without one it differentiates the object numerically, one column per mode: a
+        # full damping matrix of 1291 modes made that ≈ 2 GFlop per Jacobian
+        kwargs["jacobianUserFunction"] = _no_user_force_jacobian(n)
     obj = mbs.AddObject(
         ObjectGenericODE2(
             nodeNumbers=[node],

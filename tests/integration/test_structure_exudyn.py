@@ -81,3 +81,28 @@ def test_moving_load_matches_numpy_modal_solution(basis):
     uz = data[:, 1:] @ basis.midspan[0, 2, :]
     n = min(uz.size, ref.time.size)
     assert np.max(np.abs(uz[:n] - ref.uz[:n, 0])) < 1e-8 * np.max(np.abs(ref.uz))
+
+
+def test_full_modal_damping_matches_numpy_newmark(basis):
+    """A full (coupled) modal damping matrix, as the pad and ballast dampers give the
+    track modes (``structure.full_modal_damping``): Exudyn's object with its damping
+    added analytically (the structure's Jacobian user function) against the numpy
+    Newmark solution with the same full matrix."""
+    import dataclasses
+
+    n = basis.n_modes
+    rng = np.random.default_rng(3)
+    A = rng.normal(size=(n, n)) * np.sqrt(basis.omega)[:, None] * 0.05
+    D = np.diag(2 * basis.damping_ratio * basis.omega) + A @ A.T / n  # symmetric, positive definite
+    coupled = dataclasses.replace(basis, damping_matrix=D)
+    dt, T = 1e-3, 0.3
+    q0 = np.zeros(n)
+    q0[:3] = (1e-2, -4e-3, 2e-3)
+    data = _run(coupled, T, dt, initial_q=q0, full_damping=True)
+    force = np.tile(-(basis.omega**2) * q0, (data.shape[0], 1))
+    p, _ = newmark_modal(basis.omega, D, force, dt)
+    ref = p + q0
+    assert np.max(np.abs(data[:, 1:] - ref)) < 1e-8 * np.max(np.abs(ref))
+    # the coupling matters: the diagonal alone is far from it
+    p_diag, _ = newmark_modal(basis.omega, np.diag(D), force, dt)
+    assert np.max(np.abs(p_diag + q0 - ref)) > 1e-3 * np.max(np.abs(ref))
