@@ -233,8 +233,10 @@ class ModalBasis:
         vectors' load projection, so in ξ the wheel's force acts on ξ_0:2 alone and ξ_0:2
         is the rail's residual displacement (y, z) under it:
 
-            M_ξ ξ̈ + C_ξ ξ̇ + K_ξ ξ = (f_y, f_z, 0, …),   K_ξ = K_V⁻¹, M_ξ = K_ξ M_V K_ξ,
-            C_ξ = K_ξ C_V K_ξ.
+            M_ξ ξ̈ + C_ξ ξ̇ + K_ξ ξ = (F_y, F_z, 0, …),   K_ξ = K_V⁻¹, M_ξ = K_ξ M_V K_ξ,
+            C_ξ = K_ξ C_V K_ξ,
+
+        with (F_y, F_z) the force on the rail (the wheel's force reversed).
 
         Its static flexibility is exact (K_V's first block, Eᵀ R). Without shifts this is
         the single oscillator K_r = g0⁻¹, M_r = K_r g1 K_r, C_r = K_r gc K_r, whose
