@@ -296,8 +296,7 @@ def build(scenario: Scenario) -> Model:
         # and with the spins of the deflected state; a fixed point of rates and spins ->
         # damping and creep forces -> state, to 1e-3 of the rates and 1e-9 of the spins
         for _ in range(MOVING_STATE_PASSES):
-            damping = _structure_damping_force(element, basis, x_wheelsets, q_static_t,
-                                               full=scenario.structure.full_modal_damping)
+            damping = _structure_damping_force(element, structure, x_wheelsets, q_static_t)
             q_static, h_ws = _static_structure(element, mbs, ws_nodes, basis, q_static, h_ws, static_axle,
                                                damping_force=damping)
             q_ahead, h_ahead = _static_structure(element, mbs, ws_nodes, basis, q_ahead, h_ahead, static_axle,
@@ -401,16 +400,13 @@ def _rolling_spin(element, mbs, nodes, q_structure, h_ws, V):
     return spin
 
 
-def _structure_damping_force(element, basis, x_wheelsets, rates, full: bool = False):
+def _structure_damping_force(element, structure, x_wheelsets, rates):
     """The structure's damping force of the rates ``rates`` (modal, then residual): the
-    modal damping 2ζω q̇ (or the full modal damping matrix times q̇ when ``full``, as
-    the structure object has it) and each residual rail model's C_ξ ξ̇ at its wheel."""
-    nm = basis.n_modes
+    structure object's modal damping D q̇ and each residual rail model's C_ξ ξ̇ at its
+    wheel."""
+    nm = structure.n_modes
     out = np.empty_like(rates)
-    if full and basis.damping_matrix is not None:
-        out[:nm] = basis.damping_matrix @ rates[:nm]
-    else:
-        out[:nm] = 2 * basis.damping_ratio * basis.omega * rates[:nm]
+    out[:nm] = structure.damping @ rates[:nm]
     if element.n_residual:
         C_r = element.residual_matrices(np.repeat(x_wheelsets, 2))[:, 2]  # (n_wheels, n_r, n_r)
         out[nm:] = np.einsum("wab,wb->wa", C_r, rates[nm:].reshape(-1, C_r.shape[-1])).ravel()

@@ -33,12 +33,14 @@ class StructureHandles:
 
     ``node``: the NodeGenericODE2 number; its ODE2 coordinates are the modal coordinates
     q (``n_modes``, in basis order). ``object``: the ObjectGenericODE2 number.
+    ``damping``: the object's modal damping matrix D (diagonal 2ζω, or the full one).
     """
 
     node: int
     object: int
     n_modes: int
     basis: ModalBasis
+    damping: sp.csr_matrix
 
 
 def _container(mat: sp.spmatrix) -> exu.MatrixContainer:
@@ -132,7 +134,7 @@ def build_modal_structure(
             **kwargs,
         )
     )
-    return StructureHandles(node=int(node), object=int(obj), n_modes=n, basis=basis)
+    return StructureHandles(node=int(node), object=int(obj), n_modes=n, basis=basis, damping=D)
 
 
 def moving_load_user_function(

@@ -49,6 +49,7 @@ from railbridge.contact.kernel import (
     compiled_kernel_given,
     creep_axes,
 )
+from railbridge.structure.reduction import rail_residual_size
 
 __all__ = ["RailInput", "WheelRailElement", "add_wheel_rail_element"]
 
@@ -719,8 +720,7 @@ class WheelRailElement:
         self.n_modes = int(self.rail_shape.shape[-1]) if self.rail_shape.size else 0
         if self.rail_residual is not None and not self.n_modes:
             raise ValueError("a rail residual needs the structure's modes (rigid track has none)")
-        self.n_residual_per_wheel = (2 * (self.rail_residual.shape[-1] // 8)
-                                     if self.rail_residual is not None else 0)
+        self.n_residual_per_wheel = rail_residual_size(self.rail_residual)
         self.n_residual = self.n_residual_per_wheel * n_w
         self.n_coordinates = 6 * n_ws + self.n_modes + self.n_residual
         rail_res = (np.ascontiguousarray(self.rail_residual, float) if self.rail_residual is not None

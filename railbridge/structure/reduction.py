@@ -38,7 +38,8 @@ import numpy as np
 
 from railbridge.structure.model import StructureModel
 
-__all__ = ["ModalBasis", "basis_from_model", "hermite_weights", "modal_basis", "rail_load_vector"]
+__all__ = ["ModalBasis", "basis_from_model", "hermite_weights", "modal_basis", "rail_load_vector",
+           "rail_residual_size"]
 
 #: Bump when the model assembly or the basis layout changes meaning (cache key).
 BASIS_VERSION = 3
@@ -219,7 +220,7 @@ class ModalBasis:
     @property
     def rail_residual_size(self) -> int:
         """Coordinates of the residual rail model under one wheel: 2 p (0 without)."""
-        return 0 if self.rail_residual is None else 2 * (self.rail_residual.shape[-1] // 8)
+        return rail_residual_size(self.rail_residual)
 
     def rail_residual_at(self, line: int, x: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The residual rail model under a wheel at ``x`` [m] on ``line``: its
@@ -293,6 +294,13 @@ class ModalBasis:
             np.asarray(a.get("rail_residual_shifts_Hz", np.zeros(0)), float),
             info=dict(info or {}),
         )
+
+
+def rail_residual_size(blocks: np.ndarray | None) -> int:
+    """Coordinates per wheel of the residual rail model with the blocks ``blocks``
+    (:attr:`ModalBasis.rail_residual`, last axes 8p × 8p: 8 loads per vector group, two
+    coordinates (y, z) per group); 0 for None."""
+    return 0 if blocks is None else 2 * (blocks.shape[-1] // 8)
 
 
 def _locate(xn: np.ndarray, x) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
