@@ -23,6 +23,13 @@ cutoff the script checks that the library's models give the same receptance as i
 construction.
 
 Prints |H_model − H_FE| / |H_FE| per frequency; asserts nothing.
+
+It also prints what every one of these residual models leaves out: the coupling between
+wheels through the truncated modes. Each wheel has its own residual model, so the rail's
+residual displacement under one wheel does not respond to the force of another. The
+finite-element truncated part H_FE − H_modes is printed at the next axle (``--spacing``,
+default the gondola bogie's wheelbase 1.83 m) and at the other rail, as a fraction of
+its point value: these are the cross terms the per-wheel models set to zero.
 """
 
 from __future__ import annotations
@@ -75,6 +82,8 @@ def main() -> None:
     p.add_argument("--ritz", type=float, nargs="+", action="append", default=None,
                    help="shift frequencies [Hz] of one Ritz residual (repeat the option for more)")
     p.add_argument("--x", type=float, default=None, help="rail point [m] (default: middle of the model + 0.13 m)")
+    p.add_argument("--spacing", type=float, default=1.83,
+                   help="distance to the next axle for the cross terms [m] (default 1.83, the gondola's wheelbase)")
     args = p.parse_args()
     ritz_sets = args.ritz if args.ritz is not None else [[80.0], [50.0, 80.0, 120.0]]
 
@@ -83,16 +92,21 @@ def main() -> None:
     xs = np.asarray(model.rail_x[0])
     x = float(args.x if args.x is not None else xs[0] + 0.5 * (xs[-1] - xs[0]) + 0.13)
     line = 0
-    E = np.stack([rail_load_vector(model, line, x, c) for c in (1, 2)], axis=1)  # lateral, vertical
+    # loads (lateral, vertical) at the wheel, at the next axle on the same rail, and on the other rail
+    points = ((line, x), (line, x + args.spacing), (1 - line, x))
+    E_all = np.stack([rail_load_vector(model, ln, xp, c) for ln, xp in points for c in (1, 2)], axis=1)
+    E = E_all[:, :2]
     omega = 2 * np.pi * FREQS
     print(f"{bridge.spans.count} spans, {model.n_dofs} DOFs; rail {line} at x = {x:.2f} m")
 
     t0 = time.perf_counter()
-    H_fe = np.array([E.T @ sla.splu((model.K - w * w * model.M + 1j * w * model.C).tocsc()).solve(E.astype(complex))
-                     for w in omega])
+    H_all = np.array([E_all.T @ sla.splu((model.K - w * w * model.M + 1j * w * model.C).tocsc()).solve(
+        E_all.astype(complex)) for w in omega])
+    H_fe = H_all[:, :2, :2]
     print(f"finite-element receptance at {FREQS.size} frequencies: {time.perf_counter() - t0:.0f} s")
     lu = sla.splu(model.K.tocsc())
-    static = lu.solve(E)
+    static_all = lu.solve(E_all)
+    static = static_all[:, :2]
     f0 = bridge.modal.cutoff_frequency
     t0 = time.perf_counter()
     freqs_all, shapes_all = solve_modes(model.K, model.M, max(args.factors) * f0)
@@ -100,7 +114,8 @@ def main() -> None:
     shifted = {}
     for fs in sorted({f for s in ritz_sets for f in s}):
         ws = 2 * np.pi * fs
-        shifted[fs] = sla.splu((model.K - ws * ws * model.M + 1j * ws * model.C).tocsc()).solve(E.astype(complex))
+        shifted[fs] = sla.splu((model.K - ws * ws * model.M + 1j * ws * model.C).tocsc()).solve(
+            E_all.astype(complex))
 
     header = "  ".join(f"{f:5.0f}" for f in FREQS)
     for factor in args.factors:
@@ -119,7 +134,8 @@ def main() -> None:
         for s in ritz_sets:
             V = [R]
             for fs in s:
-                V += [orthogonal_to(model, phi, shifted[fs].real), orthogonal_to(model, phi, shifted[fs].imag)]
+                V += [orthogonal_to(model, phi, shifted[fs][:, :2].real),
+                      orthogonal_to(model, phi, shifted[fs][:, :2].imag)]
             variants[f"modes + Ritz {'/'.join(f'{f:g}' for f in s)} Hz ({2 + 4 * len(s)} coords)"] = galerkin(
                 model, np.hstack(V), E)
         if factor == 1.0:  # the element's residual models (ModalBasis.rail_residual_at) are these
@@ -134,6 +150,43 @@ def main() -> None:
                     dev = np.max(np.abs(H_lib - receptance(*mine, omega)) / np.abs(H_lib))
                     print(f"ModalBasis.rail_residual_at, shifts {s}: residual receptance within {dev:.1e} of "
                           f"this script's '{name}'")
+        H_modes_all = receptance(np.diag(om2), np.eye(om2.size), Cm, phi.T @ E_all, omega)
+        truncated = H_all - H_modes_all
+        print(f"\ncutoff {fc:g} Hz ({om2.size} modes): the truncated modes' cross receptance over their point "
+              f"receptance at f [Hz] =\n{'':49s}{header}")
+        for col, where in ((2, f"next axle (+{args.spacing:g} m)"), (4, "other rail")):
+            for a, label in ((1, "vertical"), (0, "lateral")):
+                ratio = np.abs(truncated[:, a, col + a]) / np.abs(truncated[:, a, a])
+                print(f"{where if a == 1 else '':40s} {label:8s} " + "  ".join(f"{r:5.2f}" for r in ratio))
+        # a residual shared by the two axles: the Galerkin projection onto both wheels' Ritz vectors
+        # (what a per-bogie residual model would be), against the finite-element cross receptance
+        E2 = E_all[:, :4]
+        R2 = static_all[:, :4] - phi @ ((phi.T @ E2) / om2[:, None])
+        for s in ritz_sets:
+            V = [R2]
+            for fs in s:
+                V += [orthogonal_to(model, phi, shifted[fs][:, :4].real),
+                      orthogonal_to(model, phi, shifted[fs][:, :4].imag)]
+            shared = galerkin(model, np.hstack(V), E2)
+            H2 = H_modes_all[:, :4, :4] + receptance(*shared, omega)
+            if factor == 1.0 and list(s) == [80.0]:  # the library's shared model (ModalBasis.rail_residual_group)
+                lib = basis_from_model(model, fc, 0.0, rail_residual_shifts_Hz=s,
+                                       rail_residual_coupling_m=args.spacing + 0.1)
+                K_g, M_g, C_g = lib.rail_residual_group([(line, x), (line, x + args.spacing)])
+                n_r = K_g.shape[0] // 2
+                load = np.zeros((K_g.shape[0], 4))
+                load[[0, 1, n_r, n_r + 1], [0, 1, 2, 3]] = 1.0
+                H_lib = receptance(K_g, M_g, C_g, load, omega)
+                dev = np.max(np.abs(H_lib - receptance(*shared, omega)) / np.abs(H_lib).max())
+                print(f"ModalBasis.rail_residual_group, two axles, shifts {s}: residual receptance within {dev:.1e} "
+                      f"of this script's shared Ritz residual")
+            name = f"two axles sharing a Ritz {'/'.join(f'{f:g}' for f in s)} Hz residual"
+            print(f"{name}: |H − H_FE| / |H_FE| of the cross receptance (per-wheel residuals: modes only)")
+            for a, label in ((1, "vertical"), (0, "lateral")):
+                shared = np.abs(H2[:, a, 2 + a] - H_all[:, a, 2 + a]) / np.abs(H_all[:, a, 2 + a])
+                alone = np.abs(H_modes_all[:, a, 2 + a] - H_all[:, a, 2 + a]) / np.abs(H_all[:, a, 2 + a])
+                print(f"{'  shared':40s} {label:8s} " + "  ".join(f"{r:5.2f}" for r in shared))
+                print(f"{'  per wheel':40s} {label:8s} " + "  ".join(f"{r:5.2f}" for r in alone))
         print(f"\ncutoff {fc:g} Hz ({om2.size} modes): |H − H_FE| / |H_FE| at f [Hz] =\n{'':49s}{header}")
         for name, red in variants.items():
             H = H_modes + (0 if red is None else receptance(*red, omega))

@@ -110,6 +110,13 @@ class ModalBasis:
     rail_residual_shifts
         ``(n_shifts,)`` the shift frequencies of ``rail_residual`` [Hz] (empty: the
         static residual alone).
+    rail_residual_pairs
+        ``(n_lines, n_lines, n_x, n_offsets, 3, 4p, 4p)`` or ``None``: the same Ritz
+        vectors per rail *node* (its four loads u_y, u_y', u_z, u_z' in p groups, group by
+        group), and the Galerkin blocks between node n of one line and node n + o
+        (o < n_offsets) of a line: Vᵀ K V, Vᵀ M V, Vᵀ C V. They couple the residual
+        models of several wheels (:meth:`rail_residual_group`); the per-wheel blocks
+        ``rail_residual`` are their o ≤ 1, same-line part. Zero past the line's end.
     """
 
     frequencies_Hz: np.ndarray  # noqa: N815 - unit suffix, as in the modes JSON
@@ -122,6 +129,7 @@ class ModalBasis:
     midspan_residual: np.ndarray | None = None
     rail_residual: np.ndarray | None = None
     rail_residual_shifts: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    rail_residual_pairs: np.ndarray | None = None
     info: dict = field(default_factory=dict)
 
     @property
@@ -261,6 +269,59 @@ class ModalBasis:
         k = np.linalg.inv(KV)
         return k, k @ MV @ k, k @ CV @ k
 
+    def rail_residual_group(self, points) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One residual rail model shared by several wheels: the Galerkin projection onto
+        the union of their Ritz vectors (``rail_residual_pairs``).
+
+        ``points`` is a sequence of (line, x [m]). Returns K_ξ [N/m], M_ξ [kg] and C_ξ
+        [N s/m], each (2p n_points)², in the coordinates of :meth:`rail_residual_at`
+        point after point: coordinates 2p i and 2p i + 1 are the rail's residual
+        displacement (y, z) under point i, where its force (F_y, F_z) on the rail acts.
+        The first group's stiffness block is the load projection of the vectors
+        (K R = E − M Φ Φᵀ E, the vectors M-orthogonal to the modes), so the model keeps
+        the truncated modes' static flexibility between the points exactly, cross
+        terms included; at a shift frequency the space holds the points' harmonic
+        responses. A single point gives :meth:`rail_residual_at`'s model. The points'
+        rail nodes must lie fewer than ``n_offsets`` nodes apart.
+        """
+        if self.rail_residual_pairs is None:
+            raise ValueError("the basis has no rail_residual_pairs (basis_from_model(..., "
+                             "rail_residual_coupling_m > 0))")
+        G = self.rail_residual_pairs
+        n_off, n4p = G.shape[3], G.shape[-1]
+        p = n4p // 4
+        located = []
+        for line, x in points:
+            e, xi, h, on = self.locate(int(line), np.array([float(x)]))
+            if not on[0]:
+                raise ValueError(f"point x = {float(x):g} m is off rail {line}")
+            n1, n2, n3, n4 = (float(w[0]) for w in hermite_weights(xi, h)[:4])
+            # (node 0 or 1, 4p loads group by group) -> (2p: group by group, y then z)
+            T = np.zeros((2, n4p, 2 * p))
+            for g in range(p):
+                for node, (wu, ws) in enumerate(((n1, n2), (n3, n4))):
+                    T[node, 4 * g + 0, 2 * g] = wu
+                    T[node, 4 * g + 1, 2 * g] = ws
+                    T[node, 4 * g + 2, 2 * g + 1] = wu
+                    T[node, 4 * g + 3, 2 * g + 1] = ws
+            located.append((int(line), int(e[0]), T))
+        m = 2 * p
+        out = np.zeros((3, m * len(located), m * len(located)))
+        for i, (li, ei, Ti) in enumerate(located):
+            for j, (lj, ej, Tj) in enumerate(located):
+                for a in range(2):
+                    for b in range(2):
+                        na, nb = ei + a, ej + b
+                        o = nb - na
+                        if abs(o) >= n_off:
+                            raise ValueError(f"points {i} and {j} are {abs(o)} rail nodes apart; the basis couples "
+                                             f"at most {n_off - 1}")
+                        blk = G[li, lj, na, o] if o >= 0 else np.swapaxes(G[lj, li, nb, -o], -1, -2)
+                        out[:, m * i:m * (i + 1), m * j:m * (j + 1)] += Ti[a].T @ blk @ Tj[b]
+        out = 0.5 * (out + np.swapaxes(out, -1, -2))
+        k = np.linalg.inv(out[0])
+        return k, k @ out[1] @ k, k @ out[2] @ k
+
     def to_arrays(self) -> dict[str, np.ndarray]:
         out = {
             "frequencies_Hz": self.frequencies_Hz,
@@ -277,6 +338,8 @@ class ModalBasis:
         if self.rail_residual is not None:
             out["rail_residual"] = self.rail_residual
             out["rail_residual_shifts_Hz"] = np.asarray(self.rail_residual_shifts, float)
+        if self.rail_residual_pairs is not None:
+            out["rail_residual_pairs"] = self.rail_residual_pairs
         return out
 
     @classmethod
@@ -292,6 +355,7 @@ class ModalBasis:
             a.get("midspan_residual"),
             a.get("rail_residual"),
             np.asarray(a.get("rail_residual_shifts_Hz", np.zeros(0)), float),
+            a.get("rail_residual_pairs"),
             info=dict(info or {}),
         )
 
@@ -403,6 +467,75 @@ def _rail_residual(model: StructureModel, lu, shapes: np.ndarray, omega: np.ndar
     return 0.5 * (out + np.swapaxes(out, -1, -2))
 
 
+def _rail_residual_pairs(model: StructureModel, lu, shapes: np.ndarray, omega: np.ndarray, lines: np.ndarray,
+                         shifts_Hz, n_offsets: int, nodes_per_chunk: int = 48) -> np.ndarray:
+    """``ModalBasis.rail_residual_pairs``: the Ritz vectors of every rail node (static
+    residual, then per shift the real and imaginary harmonic response less its modal
+    components, as in :func:`_rail_residual`) and their Galerkin blocks with the nodes
+    up to ``n_offsets − 1`` ahead on every line. A chunk of nodes at a time, with the
+    ``n_offsets − 1`` nodes after it; the first group's stiffness block is Eᵀ R, the
+    residual static flexibility, read off exactly."""
+    import scipy.sparse.linalg as sla
+
+    chans = (1, 4, 2, 5)  # per node: u_y, u_y', u_z, u_z'
+    n_lines, n_x = lines.shape
+    shift_lu = []
+    for fs in shifts_Hz:
+        ws = 2 * np.pi * float(fs)
+        shift_lu.append(sla.splu((model.K - ws * ws * model.M + 1j * ws * model.C).tocsc()))
+    p = 1 + 2 * len(shift_lu)
+    out = np.zeros((n_lines, n_lines, n_x, n_offsets, 3, 4 * p, 4 * p))
+    inv_w2 = 1.0 / omega**2
+    chunk = max(n_offsets, nodes_per_chunk // p)
+    a0 = 0
+    while a0 < n_x:
+        a1 = min(a0 + chunk, n_x)
+        b1 = min(a1 + n_offsets - 1, n_x)  # window: nodes a0 .. b1-1 of every line
+        n_win = b1 - a0
+        idx, sgn = [], []
+        for li in range(n_lines):
+            for nd in lines[li][a0:b1]:
+                for ch in chans:
+                    comp, sign = _CHANNEL_DOF[ch]
+                    idx.append(model.dof_index(int(nd), comp))
+                    sgn.append(float(sign))
+        idx, sgn = np.array(idx), np.array(sgn)
+        n_loads = idx.size  # column (line, node, channel)
+        E = np.zeros((model.n_dofs, n_loads))
+        ok = idx >= 0
+        E[idx[ok], np.flatnonzero(ok)] = sgn[ok]
+        R = lu.solve(E) - shapes @ (inv_w2[:, None] * (shapes.T @ E))
+        groups = [R]
+        for slu in shift_lu:
+            X = slu.solve(E.astype(complex))
+            for part in (X.real, X.imag):
+                groups.append(part - shapes @ (shapes.T @ (model.M @ part)))
+        V = np.hstack(groups)  # column g * n_loads + (line, node, channel)
+        W = (model.K @ V, model.M @ V, model.C @ V)
+        ER = E.T @ R
+
+        def cols(li, k, n_win=n_win, n_loads=n_loads):  # the 4p columns of window node k of line li, by group
+            base = (li * n_win + k) * 4 + np.arange(4)
+            return np.concatenate([g * n_loads + base for g in range(p)])
+
+        for li in range(n_lines):
+            for k in range(a1 - a0):
+                c1 = cols(li, k)
+                Vt = V[:, c1].T
+                for lj in range(n_lines):
+                    n_o = min(n_offsets, n_win - k)
+                    c2 = np.concatenate([cols(lj, k + o) for o in range(n_o)])
+                    for j in range(3):
+                        blocks = (Vt @ W[j][:, c2]).reshape(4 * p, n_o, 4 * p)
+                        out[li, lj, a0 + k, :n_o, j] = np.moveaxis(blocks, 1, 0)
+                    r1 = (li * n_win + k) * 4 + np.arange(4)
+                    for o in range(n_o):
+                        r2 = (lj * n_win + k + o) * 4 + np.arange(4)
+                        out[li, lj, a0 + k, o, 0, :4, :4] = ER[np.ix_(r1, r2)]
+        a0 = a1
+    return out
+
+
 def basis_from_model(
     model: StructureModel,
     cutoff_Hz: float,
@@ -414,6 +547,7 @@ def basis_from_model(
     static_correction: bool = True,
     rail_residual: bool = True,
     rail_residual_shifts_Hz=(),
+    rail_residual_coupling_m: float = 0.0,
 ) -> ModalBasis:
     """Modal basis of an assembled model up to ``cutoff_Hz``.
 
@@ -441,6 +575,10 @@ def basis_from_model(
     rail_residual_shifts_Hz
         Shift frequencies [Hz] of the residual's harmonic Ritz vectors (two more
         coordinates per wheel and direction each; ``ModalBasis.rail_residual``).
+    rail_residual_coupling_m
+        Also compute ``rail_residual_pairs`` for rail points up to this far apart [m]
+        (0: not), so that the residual models of the wheels of a bogie can be coupled
+        (:meth:`ModalBasis.rail_residual_group`).
     """
     import scipy.sparse.linalg as sla
 
@@ -477,6 +615,14 @@ def basis_from_model(
         residual = np.stack([_nodal_table(model, R, np.asarray(row)) for row in lines])
     if rail_residual:
         rail_res = _rail_residual(model, lu, shapes, omega, np.asarray(lines), rail_residual_shifts_Hz)
+    pairs = None
+    if rail_residual and rail_residual_coupling_m > 0:
+        # nodes of two points ≤ d apart: their elements' nodes, at most (nodes within d) + 1 apart
+        xs = np.asarray(line_x, float)
+        ahead = max(int((np.searchsorted(row, row + rail_residual_coupling_m, side="right")
+                         - np.arange(row.size)).max()) for row in xs)
+        n_off = ahead + 2
+        pairs = _rail_residual_pairs(model, lu, shapes, omega, np.asarray(lines), rail_residual_shifts_Hz, n_off)
     return ModalBasis(
         freqs,
         zeta,
@@ -488,6 +634,7 @@ def basis_from_model(
         residual,
         rail_res,
         np.asarray(rail_residual_shifts_Hz if rail_residual else (), float),
+        pairs,
         info={"cutoff_Hz": cutoff_Hz, "n_dofs": model.n_dofs, "variant": model.variant},
     )
 

@@ -141,3 +141,66 @@ def test_truncated_basis_has_no_rail_residual(piece):
     assert basis.truncated(20.0).rail_residual is None
     k, m, c = basis.truncated(20.0).rail_residual_at(0, 0.0)
     assert not k.any() and not m.any() and not c.any()
+
+
+@pytest.fixture(scope="module")
+def piece_coupled(piece):
+    """The piece with the 80 Hz residual and its node-pair blocks for points ≤ 4 m apart."""
+    model, _ = piece
+    bridge = load(models_dir() / "bridges" / "viaduct_22x25.toml")
+    return model, basis_from_model(model, 30.0, bridge.modal.damping_ratio, rail_residual_shifts_Hz=[80.0],
+                                   rail_residual_coupling_m=4.0)
+
+
+def test_shared_residual_of_one_point_is_the_wheels_own(piece_coupled):
+    _, basis = piece_coupled
+    for line, x in POINTS:
+        for shared, own in zip(basis.rail_residual_group([(line, x)]), basis.rail_residual_at(line, x), strict=True):
+            np.testing.assert_allclose(shared, own, rtol=0, atol=1e-12 * np.abs(own).max())
+
+
+# the two axles of a gondola bogie (wheelbase 1.83 m) on both rails, over the span
+BOGIE = [(0, 12.8), (0, 14.63), (1, 12.8), (1, 14.63)]
+
+
+def _bogie_loads(model, basis):
+    E = np.stack([rail_load_vector(model, line, x, c) for line, x in BOGIE for c in (1, 2)], axis=1)
+    phi = np.concatenate([basis.at(line, np.array([x]))[0][1:3] for line, x in BOGIE])  # (8, n_modes)
+    return E, phi
+
+
+def test_shared_residual_keeps_the_static_cross_flexibility(piece_coupled):
+    """Between the four wheels of a bogie the shared residual's static flexibility is the
+    truncated modes' one, eᵢᵀ (K⁻¹ − Φ Ω⁻² Φᵀ) eⱼ, cross terms included (per-wheel
+    residuals have none: next axle 15 % of the point value laterally, 5 % vertically)."""
+    model, basis = piece_coupled
+    K, _, _ = basis.rail_residual_group(BOGIE)
+    E, phi = _bogie_loads(model, basis)
+    reference = E.T @ sla.splu(model.K.tocsc()).solve(E) - phi @ (phi.T / basis.omega[:, None] ** 2)
+    n_r = K.shape[0] // len(BOGIE)
+    disp = np.concatenate([[n_r * i, n_r * i + 1] for i in range(len(BOGIE))])
+    np.testing.assert_allclose(np.linalg.inv(K)[np.ix_(disp, disp)], reference, rtol=0,
+                               atol=1e-9 * np.abs(reference).max())
+    assert abs(reference[0, 2]) > 0.1 * abs(reference[0, 0])  # lateral, next axle: a real coupling
+
+
+def test_shared_residual_gives_the_vertical_cross_receptance_at_its_shift(piece_coupled):
+    """At its 80 Hz shift the shared Ritz space holds the harmonic responses of all four
+    loads, so modes plus shared residual give the finite-element vertical receptance
+    between the axles (measured 0.2 %; 5.6 % at 20 Hz, 20 % at 50 Hz), where per-wheel
+    residuals leave the cross term to the modes alone (99 % off at 80 Hz). Laterally it
+    is weaker: 9 % at 80 Hz, 42–62 % at 20–50 Hz for the next axle."""
+    model, basis = piece_coupled
+    K, M, C = basis.rail_residual_group(BOGIE)
+    E, phi = _bogie_loads(model, basis)
+    n_r = K.shape[0] // len(BOGIE)
+    disp = np.concatenate([[n_r * i, n_r * i + 1] for i in range(len(BOGIE))])
+    om = 2 * np.pi * 80.0
+    H_fe = E.T @ sla.spsolve((model.K - om**2 * model.M + 1j * om * model.C).tocsc(), E.astype(complex))
+    W2 = np.diag(basis.omega**2)
+    H_modes = phi @ np.linalg.solve(W2 - om**2 * np.eye(W2.shape[0]) + 1j * om * basis.damping_matrix, phi.T)
+    H = H_modes + np.linalg.inv(K - om**2 * M + 1j * om * C)[np.ix_(disp, disp)]
+    cross = abs(H[1, 3] - H_fe[1, 3]) / abs(H_fe[1, 3])  # vertical, wheel 0 -> next axle
+    alone = abs(H_modes[1, 3] - H_fe[1, 3]) / abs(H_fe[1, 3])
+    assert cross < 0.01
+    assert alone > 0.5
