@@ -411,6 +411,49 @@ def rail_load_vector(model: StructureModel, line: int, x: float, component: int)
     return v
 
 
+_NODE_CHANNELS = (1, 4, 2, 5)  # the table channels of a rail node's loads: u_y, u_y', u_z, u_z'
+
+
+def _shift_factors(model: StructureModel, shifts_Hz) -> list:
+    """Sparse LU factors of K − ω_s² M + iω_s C at every shift frequency [Hz]."""
+    import scipy.sparse.linalg as sla
+
+    out = []
+    for fs in shifts_Hz:
+        ws = 2 * np.pi * float(fs)
+        out.append(sla.splu((model.K - ws * ws * model.M + 1j * ws * model.C).tocsc()))
+    return out
+
+
+def _node_loads(model: StructureModel, nodes) -> np.ndarray:
+    """``(n_dofs, 4 len(nodes))``: the unit loads of each node's four channels
+    (``_NODE_CHANNELS``), node after node; a fixed DOF gives a zero column."""
+    idx, sgn = [], []
+    for nd in nodes:
+        for ch in _NODE_CHANNELS:
+            comp, sign = _CHANNEL_DOF[ch]
+            idx.append(model.dof_index(int(nd), comp))
+            sgn.append(float(sign))
+    idx, sgn = np.array(idx), np.array(sgn)
+    E = np.zeros((model.n_dofs, idx.size))
+    ok = idx >= 0
+    E[idx[ok], np.flatnonzero(ok)] = sgn[ok]
+    return E
+
+
+def _ritz_groups(model: StructureModel, lu, shift_lu, shapes: np.ndarray, inv_w2: np.ndarray,
+                 E: np.ndarray) -> list[np.ndarray]:
+    """The residual's Ritz vectors for loads E, group by group: the static response
+    outside the modes R = K⁻¹ E − Φ Ω⁻² Φᵀ E, then per shift the real and imaginary
+    parts of the harmonic response less their modal components (X − Φ Φᵀ M X)."""
+    groups = [lu.solve(E) - shapes @ (inv_w2[:, None] * (shapes.T @ E))]
+    for slu in shift_lu:
+        X = slu.solve(E.astype(complex))
+        for part in (X.real, X.imag):
+            groups.append(part - shapes @ (shapes.T @ (model.M @ part)))
+    return groups
+
+
 def _rail_residual(model: StructureModel, lu, shapes: np.ndarray, omega: np.ndarray, lines: np.ndarray,
                    shifts_Hz=(), nodes_per_chunk: int = 64) -> np.ndarray:
     """The rail residual blocks (``ModalBasis.rail_residual``) of every element of every
@@ -419,15 +462,9 @@ def _rail_residual(model: StructureModel, lu, shapes: np.ndarray, omega: np.ndar
     node of overlap): the static responses outside the modes R = K⁻¹ E − Φ Ω⁻² Φᵀ E and,
     per shift, the harmonic ones (K − ω_s² M + iω_s C)⁻¹ E less their modal components;
     then per element the Galerkin blocks over its two nodes' vectors."""
-    import scipy.sparse.linalg as sla
-
-    chans = (1, 4, 2, 5)  # per node: u_y, u_y', u_z, u_z'
     order = np.array([0, 1, 4, 5, 2, 3, 6, 7])  # (node e: y y' z z', node e+1: ...) -> block order
     n_lines, n_x = lines.shape
-    shift_lu = []
-    for fs in shifts_Hz:
-        ws = 2 * np.pi * float(fs)
-        shift_lu.append(sla.splu((model.K - ws * ws * model.M + 1j * ws * model.C).tocsc()))
+    shift_lu = _shift_factors(model, shifts_Hz)
     p = 1 + 2 * len(shift_lu)
     out = np.zeros((n_lines, n_x - 1, 3, 8 * p, 8 * p))
     inv_w2 = 1.0 / omega**2
@@ -436,26 +473,12 @@ def _rail_residual(model: StructureModel, lu, shapes: np.ndarray, omega: np.ndar
         a0 = 0
         while a0 < n_x - 1:
             a1 = min(a0 + chunk, n_x - 1)  # elements a0 .. a1-1 use nodes a0 .. a1
-            nodes = np.asarray(lines[li][a0:a1 + 1])
-            idx, sgn = [], []
-            for nd in nodes:
-                for ch in chans:
-                    comp, sign = _CHANNEL_DOF[ch]
-                    idx.append(model.dof_index(int(nd), comp))
-                    sgn.append(float(sign))
-            idx, sgn = np.array(idx), np.array(sgn)
-            E = np.zeros((model.n_dofs, idx.size))
-            ok = idx >= 0
-            E[idx[ok], np.flatnonzero(ok)] = sgn[ok]
-            groups = [lu.solve(E) - shapes @ (inv_w2[:, None] * (shapes.T @ E))]  # fixed DOFs: zero columns
-            for slu in shift_lu:
-                X = slu.solve(E.astype(complex))
-                for part in (X.real, X.imag):
-                    groups.append(part - shapes @ (shapes.T @ (model.M @ part)))
+            E = _node_loads(model, lines[li][a0:a1 + 1])
+            groups = _ritz_groups(model, lu, shift_lu, shapes, inv_w2, E)
             V = np.hstack(groups)  # group g, local load j -> column g * n_loads + j
             KV, MV, CV = model.K @ V, model.M @ V, model.C @ V
             ER = E.T @ groups[0]  # the residual static flexibility, exactly
-            n_loads = idx.size
+            n_loads = E.shape[1]
             for e in range(a1 - a0):
                 sel = np.concatenate([g * n_loads + 4 * e + order for g in range(p)])
                 Ve = V[:, sel]
@@ -475,14 +498,8 @@ def _rail_residual_pairs(model: StructureModel, lu, shapes: np.ndarray, omega: n
     up to ``n_offsets − 1`` ahead on every line. A chunk of nodes at a time, with the
     ``n_offsets − 1`` nodes after it; the first group's stiffness block is Eᵀ R, the
     residual static flexibility, read off exactly."""
-    import scipy.sparse.linalg as sla
-
-    chans = (1, 4, 2, 5)  # per node: u_y, u_y', u_z, u_z'
     n_lines, n_x = lines.shape
-    shift_lu = []
-    for fs in shifts_Hz:
-        ws = 2 * np.pi * float(fs)
-        shift_lu.append(sla.splu((model.K - ws * ws * model.M + 1j * ws * model.C).tocsc()))
+    shift_lu = _shift_factors(model, shifts_Hz)
     p = 1 + 2 * len(shift_lu)
     out = np.zeros((n_lines, n_lines, n_x, n_offsets, 3, 4 * p, 4 * p))
     inv_w2 = 1.0 / omega**2
@@ -492,24 +509,10 @@ def _rail_residual_pairs(model: StructureModel, lu, shapes: np.ndarray, omega: n
         a1 = min(a0 + chunk, n_x)
         b1 = min(a1 + n_offsets - 1, n_x)  # window: nodes a0 .. b1-1 of every line
         n_win = b1 - a0
-        idx, sgn = [], []
-        for li in range(n_lines):
-            for nd in lines[li][a0:b1]:
-                for ch in chans:
-                    comp, sign = _CHANNEL_DOF[ch]
-                    idx.append(model.dof_index(int(nd), comp))
-                    sgn.append(float(sign))
-        idx, sgn = np.array(idx), np.array(sgn)
-        n_loads = idx.size  # column (line, node, channel)
-        E = np.zeros((model.n_dofs, n_loads))
-        ok = idx >= 0
-        E[idx[ok], np.flatnonzero(ok)] = sgn[ok]
-        R = lu.solve(E) - shapes @ (inv_w2[:, None] * (shapes.T @ E))
-        groups = [R]
-        for slu in shift_lu:
-            X = slu.solve(E.astype(complex))
-            for part in (X.real, X.imag):
-                groups.append(part - shapes @ (shapes.T @ (model.M @ part)))
+        E = _node_loads(model, np.concatenate([lines[li][a0:b1] for li in range(n_lines)]))
+        n_loads = E.shape[1]  # column (line, node, channel)
+        groups = _ritz_groups(model, lu, shift_lu, shapes, inv_w2, E)
+        R = groups[0]
         V = np.hstack(groups)  # column g * n_loads + (line, node, channel)
         W = (model.K @ V, model.M @ V, model.C @ V)
         ER = E.T @ R
