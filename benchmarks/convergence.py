@@ -63,6 +63,8 @@ def main() -> None:
                         "one oscillator per wheel)")
     p.add_argument("--full-modal-damping", action="store_true",
                    help="structure.full_modal_damping = true (the full projected damping matrix)")
+    p.add_argument("--rail-residual-coupling", choices=("wheel", "bogie"), default=None,
+                   help="structure.rail_residual_coupling (default: the scenario's)")
     p.add_argument("--no-half-step", action="store_true", help="leave out the dt/2 run")
     p.add_argument("--cutoff-factors", nargs="*", type=float, default=(2.0,),
                    help="cutoff multiples to run (default 2; e.g. 2 4 to see whether 2x has converged; "
@@ -78,8 +80,12 @@ def main() -> None:
     if args.rail_residual_shifts is not None:
         base = dataclasses.replace(base, structure=dataclasses.replace(
             base.structure, rail_residual_shifts=tuple(args.rail_residual_shifts)))
+    if args.rail_residual_coupling is not None:
+        base = dataclasses.replace(base, structure=dataclasses.replace(
+            base.structure, rail_residual_coupling=args.rail_residual_coupling))
     print(f"rail residual: {'off' if args.no_rail_residual else 'on'} "
-          f"(shifts {list(base.structure.rail_residual_shifts)} Hz); modal damping "
+          f"(shifts {list(base.structure.rail_residual_shifts)} Hz, shared by each "
+          f"{base.structure.rail_residual_coupling}); modal damping "
           f"{'full' if base.structure.full_modal_damping else 'diagonal'}; "
           f"time step {base.solver.time_step * 1e3:g} ms")
     cutoff = base.structure.mode_cutoff

@@ -28,13 +28,15 @@ from railbridge.scenario import STUDY_TRAIN, Scenario  # noqa: E402
 from railbridge.simulate import simulate  # noqa: E402
 
 
-def scenario(train, spans=None, shifts=None):
+def scenario(train, spans=None, shifts=None, coupling=None):
     table = {"name": "bench", "train": list(train), "speed_kmh": 80,
              "irregularity": {"spectrum": "study", "class": 3, "seed": 1}, "structure": {}}
     if spans:
         table["structure"]["spans"] = spans
     if shifts is not None:
         table["structure"]["rail_residual_shifts_hz"] = list(shifts)
+    if coupling is not None:
+        table["structure"]["rail_residual_coupling"] = coupling
     sc, _ = from_mapping(Scenario, table)
     return sc
 
@@ -94,18 +96,21 @@ def main() -> None:
     p.add_argument("--rail-residual-shifts", nargs="*", type=float, default=None,
                    help="structure.rail_residual_shifts_hz [Hz] (default: the scenario's; none given: one "
                         "oscillator per wheel)")
+    p.add_argument("--rail-residual-coupling", choices=("wheel", "bogie"), default=None,
+                   help="structure.rail_residual_coupling (default: the scenario's)")
     args = p.parse_args()
     shifts = args.rail_residual_shifts
-    ref = run(scenario(STUDY_TRAIN, shifts=shifts), args.end_time)
+    ref = run(scenario(STUDY_TRAIN, shifts=shifts, coupling=args.rail_residual_coupling), args.end_time)
     line("reference (7 vehicles, 22 spans)", ref)
     rss_ref = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     if not args.no_scaling:
         end = args.scaling_end_time or None
         for n in (1, 3, 7):
             line(f"{n} vehicle(s), 22 spans", run(scenario(STUDY_TRAIN[:n] if n > 2 else STUDY_TRAIN[1:1 + n],
-                                                           shifts=shifts), end))
+                                                           shifts=shifts, coupling=args.rail_residual_coupling), end))
         for spans in (5, 11, 22):
-            line(f"7 vehicles, {spans} spans", run(scenario(STUDY_TRAIN, spans=spans, shifts=shifts), end))
+            line(f"7 vehicles, {spans} spans", run(scenario(STUDY_TRAIN, spans=spans, shifts=shifts,
+                                                            coupling=args.rail_residual_coupling), end))
     print(f"real_time_factor={ref['rtf']:.2f} peak_rss_mb={rss_ref:.0f}")
 
 

@@ -95,6 +95,11 @@ class StructureSpec:
         "track's sleeper-on-ballast band, 50-120 Hz, where the static residual alone misses up to 80 % of the "
         "vertical receptance; benchmarks/rail_residual.py); empty: one oscillator per wheel",
         unit="Hz", default=(80.0,), key="rail_residual_shifts_hz")
+    rail_residual_coupling: Literal["wheel", "bogie"] = param(
+        "which wheels share one residual rail model: 'wheel' (each its own; the truncated modes' coupling between "
+        "wheels left out) or 'bogie' (all wheels of a bogie: the Galerkin projection onto all their Ritz vectors, "
+        "which keeps the truncated modes' coupling to the neighbouring axle and the other rail; "
+        "ModalBasis.rail_residual_group)", default="wheel")
     start_before_bridge: float = param("train front ahead of the bridge start at t = 0", unit="m", ge=10.0,
                                        default=10.0, key="start_before_bridge_m")
     irregularity_ramp: float = param(

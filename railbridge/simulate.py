@@ -109,6 +109,33 @@ def structure_data(scenario: Scenario):
     return bridge, track
 
 
+def _residual_coupling_distance(scenario: Scenario, vehicles) -> float:
+    """How far apart [m] the wheels sharing a residual rail model can be: the longest
+    bogie wheelbase of the train, rounded up to 0.5 m with 0.1 m to spare (so that
+    trains of similar bogies share a cached basis); 0 when every wheel has its own."""
+    st = scenario.structure
+    if not st.rail_residual or st.rail_residual_coupling == "wheel":
+        return 0.0
+    longest = max(v.geometry.wheelbase for v in vehicles)
+    return 0.5 * math.ceil((longest + 0.1) / 0.5)
+
+
+def _residual_groups(scenario: Scenario, ws_handles, vehicles) -> np.ndarray | None:
+    """The element's ``residual_groups``: the first wheel of each group of wheels that
+    share a residual rail model (the wheels of each bogie), or None (each wheel alone).
+    A bogie's wheelsets are consecutive in the train (front bogie first)."""
+    if scenario.structure.rail_residual_coupling == "wheel":
+        return None
+    starts, last = [], None
+    for i, w in enumerate(ws_handles):
+        n_ax = vehicles[w.vehicle].geometry.axles_per_bogie
+        bogie = (w.vehicle, int(w.name.rsplit("wheelset", 1)[1]) // n_ax)
+        if bogie != last:
+            starts.append(2 * i)
+            last = bogie
+    return np.array(starts + [2 * len(ws_handles)], np.int64)
+
+
 def _wheelset_geometry(spec, r0: float):
     from railbridge.contact.geometry import WheelRailPair, Wheelset
     from railbridge.contact.profiles import load_profile
@@ -191,7 +218,8 @@ def build(scenario: Scenario) -> Model:
         basis = modal_basis(bridge, track, cutoff_Hz=scenario.structure.mode_cutoff,
                             variant=scenario.structure.variant,
                             rail_residual_shifts_Hz=(scenario.structure.rail_residual_shifts
-                                                     if scenario.structure.rail_residual else ()))
+                                                     if scenario.structure.rail_residual else ()),
+                            rail_residual_coupling_m=_residual_coupling_distance(scenario, vehicles))
     timings["structure_modes_s"] = time.perf_counter() - t0
 
     # contact tables, one per wheel radius
@@ -249,7 +277,10 @@ def build(scenario: Scenario) -> Model:
                                params=params, rail=rail_input, rail_x=rail_x, rail_shape=rail_shape,
                                rail_head=track.rail_head_above_axis if basis is not None else 0.0,
                                rail_roll=scenario.contact.rail_roll,
-                               rail_residual=basis.rail_residual if use_residual else None)
+                               rail_residual=basis.rail_residual if use_residual else None,
+                               residual_groups=_residual_groups(scenario, ws_handles, vehicles) if use_residual
+                               else None,
+                               rail_residual_pairs=basis.rail_residual_pairs if use_residual else None)
     residual_node = None
     if element.n_residual:
         residual_node = int(mbs.AddNode(NodeGenericODE2(referenceCoordinates=[0.0] * element.n_residual,
@@ -408,8 +439,7 @@ def _structure_damping_force(element, structure, x_wheelsets, rates):
     out = np.empty_like(rates)
     out[:nm] = structure.damping @ rates[:nm]
     if element.n_residual:
-        C_r = element.residual_matrices(np.repeat(x_wheelsets, 2))[:, 2]  # (n_wheels, n_r, n_r)
-        out[nm:] = np.einsum("wab,wb->wa", C_r, rates[nm:].reshape(-1, C_r.shape[-1])).ravel()
+        out[nm:] = element.residual_damping_force(rates[nm:], np.repeat(x_wheelsets, 2))
     return out
 
 

@@ -275,11 +275,105 @@ def _build_element_kernel():
             out[j] = 0.5 * (t + t.T)
 
     @numba.njit(cache=True)
-    def residual_matrices(rail_x, rail_res, px, out):
-        """out (n_w, 3, n_r, n_r): K_ξ, M_ξ, C_ξ of every wheel at px (n_w,) (line =
-        wheel index mod 2)."""
-        for iw in range(px.size):
-            residual_oscillator(rail_x, rail_res, iw % 2, px[iw], out[iw])
+    def group_residual(rail_x, rail_res, pairs, w0, w1, px, out):
+        """out[:, :s, :s] (s = n_r (w1 − w0)) = K_ξ, M_ξ, C_ξ of the residual rail model
+        shared by wheels w0 … w1−1 at px (w1 − w0,) (ModalBasis.rail_residual_group,
+        scalar form; line = wheel index mod 2): each wheel's own block from its rail
+        element's Ritz blocks (as ``residual_oscillator``), the cross blocks from the
+        node-pair blocks ``pairs``; K_ξ = K_V⁻¹, M_ξ = K_ξ M_V K_ξ, C_ξ = K_ξ C_V K_ξ.
+        One wheel: ``residual_oscillator``'s model."""
+        n_r = 2 * (rail_res.shape[3] // 8)
+        n = w1 - w0
+        if n == 1:
+            one = np.empty((3, n_r, n_r))
+            residual_oscillator(rail_x, rail_res, w0 % 2, px[0], one)
+            out[:, :n_r, :n_r] = one
+            return
+        size = n * n_r
+        n_off = pairs.shape[3]
+        es = np.empty(n, np.int64)
+        wts = np.empty((n, 4))
+        for a in range(n):
+            xs = rail_x[(w0 + a) % 2]
+            e = np.searchsorted(xs, px[a], side="right") - 1
+            e = min(max(e, 0), xs.size - 2)
+            h = xs[e + 1] - xs[e]
+            xi = min(max((px[a] - xs[e]) / h, 0.0), 1.0)
+            n1, n2, n3, n4, _, _, _, _ = hermite(xi, h)
+            es[a] = e
+            wts[a, 0], wts[a, 1], wts[a, 2], wts[a, 3] = n1, n2, n3, n4
+        g = np.zeros((3, size, size))  # K_V, M_V, C_V
+        for a in range(n):
+            la = (w0 + a) % 2
+            for b in range(n):
+                lb = (w0 + b) % 2
+                if a == b:
+                    for j in range(3):
+                        for A in range(n_r):
+                            ra = 8 * (A // 2) + 4 * (A % 2)
+                            for B in range(n_r):
+                                rb = 8 * (B // 2) + 4 * (B % 2)
+                                acc = 0.0
+                                for p_ in range(4):
+                                    for r in range(4):
+                                        acc += wts[a, p_] * rail_res[la, es[a], j, ra + p_, rb + r] * wts[a, r]
+                                g[j, a * n_r + A, a * n_r + B] = acc
+                    continue
+                for na in range(2):
+                    for nb_ in range(2):
+                        n1_ = es[a] + na
+                        n2_ = es[b] + nb_
+                        o = n2_ - n1_
+                        if abs(o) >= n_off:
+                            raise ValueError("wheels of a residual group lie farther apart than the basis couples")
+                        for j in range(3):
+                            for A in range(n_r):
+                                ia0 = 4 * (A // 2) + 2 * (A % 2)
+                                for B in range(n_r):
+                                    ib0 = 4 * (B // 2) + 2 * (B % 2)
+                                    acc = 0.0
+                                    for p_ in range(2):
+                                        for r in range(2):
+                                            if o >= 0:
+                                                v = pairs[la, lb, n1_, o, j, ia0 + p_, ib0 + r]
+                                            else:
+                                                v = pairs[lb, la, n2_, -o, j, ib0 + r, ia0 + p_]
+                                            acc += wts[a, 2 * na + p_] * v * wts[b, 2 * nb_ + r]
+                                    g[j, a * n_r + A, b * n_r + B] += acc
+        for j in range(3):
+            g[j] = 0.5 * (g[j] + g[j].T)
+        k = np.linalg.inv(g[0])
+        k = 0.5 * (k + k.T)
+        for a in range(size):
+            for b in range(size):
+                out[0, a, b] = k[a, b]
+        for j in (1, 2):
+            t = k @ g[j] @ k
+            for a in range(size):
+                for b in range(size):
+                    out[j, a, b] = 0.5 * (t[a, b] + t[b, a])
+
+    @numba.njit(cache=True)
+    def residual_matrices(rail_x, rail_res, pairs, groups, px, out):
+        """out (n_groups, 3, s_max, s_max): K_ξ, M_ξ, C_ξ of every residual group
+        (wheels groups[g] … groups[g+1]−1) at the wheel positions px (n_w,)."""
+        for gi in range(groups.size - 1):
+            w0, w1 = groups[gi], groups[gi + 1]
+            group_residual(rail_x, rail_res, pairs, w0, w1, px[w0:w1], out[gi])
+
+    @numba.njit(cache=True)
+    def residual_forces(q, q_t, nr, n_r, rail_x, rail_res, pairs, groups, px, G, Q):
+        """Q[ξ rows] −= K_ξ ξ + C_ξ ξ̇, group by group (G: work array (3, s_max, s_max))."""
+        for gi in range(groups.size - 1):
+            w0, w1 = groups[gi], groups[gi + 1]
+            group_residual(rail_x, rail_res, pairs, w0, w1, px[w0:w1], G)
+            base = nr + n_r * w0
+            size = n_r * (w1 - w0)
+            for a in range(size):
+                acc = 0.0
+                for b in range(size):
+                    acc += G[0, a, b] * q[base + b] + G[2, a, b] * q_t[base + b]
+                Q[base + a] -= acc
 
     @numba.njit(cache=True)
     def wheel(z, i, k, px0, ref, e_w, e_r, r0, tid_ws, h_r, roll_on, irr_x0, irr_dx, irr, irr_slope,
@@ -440,7 +534,7 @@ def _build_element_kernel():
 
     @numba.njit(cache=True)
     def element(q, q_t, ref, e_w, e_r, r0, tid_ws, h_r, roll_on, n_modes, rail_x, rail_shape, res_on, rail_res,
-                irr_x0, irr_dx, irr, irr_slope,
+                pairs, groups, irr_x0, irr_dx, irr, irr_slope,
                 data, u0, du, phi0, dphi, r0s, G, mu, law, damping, v_min, nfs, lr, X, Y, Pp, vals,
                 given, mode, state, side, tid, pts, whl, rail, rows, Q):
         n_ws = ref.shape[0]
@@ -449,7 +543,11 @@ def _build_element_kernel():
         z = np.zeros(21)
         out = np.zeros(10)
         n_r = 2 * (rail_res.shape[3] // 8)
-        osc = np.zeros((3, n_r, n_r))
+        s_max = 0
+        for gi in range(groups.size - 1):
+            s_max = max(s_max, n_r * (groups[gi + 1] - groups[gi]))
+        osc = np.zeros((3, s_max, s_max))
+        pxw = np.empty(2 * n_ws)
         for i in range(Q.size):
             Q[i] = 0.0
         for i in range(n_ws):
@@ -476,23 +574,22 @@ def _build_element_kernel():
                 for c in range(6):
                     Q[o + c] += out[c]
                 modal_force(Q, nb, n_modes, rail_shape, k, e, xi, h, out[6], out[7], out[8], out[9])
+                pxw[iw] = px
                 if res_on:  # M ξ'' + C ξ' + K ξ = (−f_y, −f_z, 0, …), the wheel's force on the rail
-                    residual_oscillator(rail_x, rail_res, k, px, osc)
-                    for a in range(n_r):
-                        acc = -out[7 + a] if a < 2 else 0.0
-                        for b in range(n_r):
-                            acc -= osc[0, a, b] * q[ir + b] + osc[2, a, b] * q_t[ir + b]
-                        Q[ir + a] = acc
+                    Q[ir] = -out[7]
+                    Q[ir + 1] = -out[8]
                 if rows.shape[0] > iw:  # this wheel's share of Q: wheelset rows, then modes
                     for c in range(rows.shape[1]):
                         rows[iw, c] = 0.0
                     for c in range(6):
                         rows[iw, c] = out[c]
                     modal_force(rows[iw], 6, n_modes, rail_shape, k, e, xi, h, out[6], out[7], out[8], out[9])
+        if res_on:  # the residual models' springs and dampers, group by group
+            residual_forces(q, q_t, nr, n_r, rail_x, rail_res, pairs, groups, pxw, osc, Q)
 
     @numba.njit(cache=True)
     def jacobian(q, q_t, ref, e_w, e_r, r0, tid_ws, h_r, roll_on, n_modes, rail_x, rail_shape, res_on, rail_res,
-                 irr_x0, irr_dx, irr, irr_slope,
+                 pairs, groups, irr_x0, irr_dx, irr, irr_slope,
                  data, u0, du, phi0, dphi, r0s, G, mu, law, damping, v_min, nfs, lr, X, Y, Pp, vals,
                  given, mode, steps, K, D, U, V, W):
         """∂Q/∂q into K and ∂Q/∂q̇ into D (both (n, n), n = 6 n_ws + n_modes; the
@@ -510,7 +607,6 @@ def _build_element_kernel():
         nr = nb + n_modes
         nm = max(n_modes, 1)
         n_r = 2 * (rail_res.shape[3] // 8)
-        osc = np.zeros((3, n_r, n_r))
         z0 = np.zeros(21)
         z = np.zeros(21)
         f0 = np.zeros(10)
@@ -596,15 +692,8 @@ def _build_element_kernel():
                 if not res_on:
                     continue
                 # the residual rail model ξ: ξ_0:2 enters the wheel as local inputs 12, 13
-                # (and its rates as 18, 19), and its rows carry (−f_y, −f_z, 0, …)
-                # − K_ξ(x) ξ − C_ξ(x) ξ̇ (their x-derivative by a forward difference)
-                for x_, sign in ((px + steps[0], -1.0), (px, 1.0)):
-                    residual_oscillator(rail_x, rail_res, k, x_, osc)
-                    for a in range(n_r):
-                        acc = 0.0
-                        for b in range(n_r):
-                            acc += osc[0, a, b] * q[ir + b] + osc[2, a, b] * q_t[ir + b]
-                        K[ir + a, o] += sign * acc / steps[0]
+                # (and its rates as 18, 19), and its rows carry (−f_y, −f_z, 0, …); the
+                # springs and dampers − K_ξ(x) ξ − C_ξ(x) ξ̇ follow, group by group
                 for r in range(6):
                     for b in range(2):
                         K[o + r, ir + b] += J[r, 12 + b]
@@ -615,10 +704,6 @@ def _build_element_kernel():
                                               + phi[2, m] * J[8, 12 + b] + phi[3, m] * J[9, 12 + b])
                         D[nb + m, ir + b] -= (phi[0, m] * J[6, 18 + b] + phi[1, m] * J[7, 18 + b]
                                               + phi[2, m] * J[8, 18 + b] + phi[3, m] * J[9, 18 + b])
-                for a in range(n_r):
-                    for b in range(n_r):
-                        K[ir + a, ir + b] -= osc[0, a, b]
-                        D[ir + a, ir + b] -= osc[2, a, b]
                 for a in range(2):
                     for c in range(6):
                         K[ir + a, o + c] -= J[7 + a, c]
@@ -629,6 +714,41 @@ def _build_element_kernel():
                     for m in range(n_modes):
                         K[ir + a, nb + m] -= V[4 * iw + 1 + a, m]
                         D[ir + a, nb + m] -= W[4 * iw + 1 + a, m]
+        if not res_on:
+            return
+        # the residual models' springs and dampers: −K_ξ, −C_ξ over each group's
+        # coordinates, and their dependence on each wheelset's x (forward difference)
+        s_max = 0
+        for gi in range(groups.size - 1):
+            s_max = max(s_max, n_r * (groups[gi + 1] - groups[gi]))
+        G0 = np.zeros((3, s_max, s_max))
+        G1 = np.zeros((3, s_max, s_max))
+        f0 = np.zeros(s_max)
+        for gi in range(groups.size - 1):
+            w0, w1 = groups[gi], groups[gi + 1]
+            base = nr + n_r * w0
+            size = n_r * (w1 - w0)
+            pxg = np.empty(w1 - w0)
+            for w in range(w0, w1):
+                pxg[w - w0] = ref[w // 2, 0] + q[6 * (w // 2)]
+            group_residual(rail_x, rail_res, pairs, w0, w1, pxg, G0)
+            for a in range(size):
+                acc = 0.0
+                for b in range(size):
+                    K[base + a, base + b] -= G0[0, a, b]
+                    D[base + a, base + b] -= G0[2, a, b]
+                    acc += G0[0, a, b] * q[base + b] + G0[2, a, b] * q_t[base + b]
+                f0[a] = acc
+            for i in range(w0 // 2, (w1 + 1) // 2):  # the wheelsets with a wheel in the group
+                moved = pxg.copy()
+                for w in range(max(w0, 2 * i), min(w1, 2 * i + 2)):
+                    moved[w - w0] += steps[0]
+                group_residual(rail_x, rail_res, pairs, w0, w1, moved, G1)
+                for a in range(size):
+                    acc = 0.0
+                    for b in range(size):
+                        acc += G1[0, a, b] * q[base + b] + G1[2, a, b] * q_t[base + b]
+                    K[base + a, 6 * i] -= (acc - f0[a]) / steps[0]
 
     return element, jacobian, residual_matrices
 
@@ -686,8 +806,15 @@ class WheelRailElement:
         each shift frequency of the basis adds two more coordinates per direction that
         match the harmonic response there). The element supplies −K_ξ ξ − C_ξ ξ̇; the
         mass M_ξ(x) is the ``massMatrixUserFunction`` of a separate object on the
-        residual node (:func:`add_wheel_rail_element`). Coupling between wheels
-        through the truncated modes (neighbouring axle, other rail) is left out.
+        residual node (:func:`add_wheel_rail_element`).
+    residual_groups, rail_residual_pairs
+        Wheels that share one residual rail model: ``residual_groups`` (n_groups + 1,)
+        are the first wheel of each group and the wheel count (groups of consecutive
+        wheels, e.g. a bogie's); their model is the Galerkin projection onto all their
+        Ritz vectors (:meth:`ModalBasis.rail_residual_group`, from the basis'
+        ``rail_residual_pairs``), so the truncated modes' coupling between those wheels
+        (neighbouring axle, other rail) is kept. Default: every wheel alone, whose
+        model leaves that coupling out.
 
     Imposed normal forces (the hook of :mod:`railbridge.assembly.constraint_contact`):
     ``normal_mode`` −1 (default) makes every contact slot Hertzian; a value of
@@ -712,6 +839,8 @@ class WheelRailElement:
     rail_head: float = 0.0
     rail_roll: bool = False
     rail_residual: np.ndarray | None = None
+    residual_groups: np.ndarray | None = None
+    rail_residual_pairs: np.ndarray | None = None
     evaluations: int = 0
 
     def __post_init__(self) -> None:
@@ -726,6 +855,21 @@ class WheelRailElement:
         rail_res = (np.ascontiguousarray(self.rail_residual, float) if self.rail_residual is not None
                     else np.zeros((2, 1, 3, 8, 8)))
         self._rail_res = rail_res
+        groups = (np.arange(n_w + 1) if self.residual_groups is None
+                  else np.asarray(self.residual_groups, np.int64))
+        if groups[0] != 0 or groups[-1] != n_w or np.any(np.diff(groups) < 1):
+            raise ValueError(f"residual_groups must rise from 0 to the {n_w} wheels, got {groups.tolist()}")
+        shared = bool(np.any(np.diff(groups) > 1))
+        if shared and (self.rail_residual is None or self.rail_residual_pairs is None):
+            raise ValueError("wheels that share a residual rail model need the rail residual and its node-pair "
+                             "blocks (basis_from_model(..., rail_residual_coupling_m > 0))")
+        self._groups = np.ascontiguousarray(groups, np.int64)
+        n4p = rail_res.shape[3] // 2
+        pairs = self.rail_residual_pairs if shared else np.zeros((2, 2, 1, 1, 3, n4p, n4p))
+        if pairs.shape[-1] != n4p:
+            raise ValueError(f"rail_residual_pairs ({pairs.shape[-1]} loads per node) do not match the rail "
+                             f"residual ({n4p})")
+        self._pairs = np.ascontiguousarray(pairs, float)
         code = LAW_CODES[self.params.law]
         creep = creep_axes(self.params, self.tables)
         rail_x = self.rail_x if self.rail_x.size else np.zeros((2, 2))
@@ -738,7 +882,7 @@ class WheelRailElement:
             np.ascontiguousarray(self.table_id, np.int64), float(self.rail_head),
             1.0 if self.rail_roll else 0.0, self.n_modes,
             self._rail_x, np.ascontiguousarray(rail_shape, float),
-            1 if self.n_residual else 0, rail_res,
+            1 if self.n_residual else 0, rail_res, self._pairs, self._groups,
             float(self.rail.x0), float(self.rail.dx), np.ascontiguousarray(self.rail.values, float),
             self.rail.slopes(),
             tab.data, tab.u0, tab.du, tab.phi0, tab.dphi, np.ascontiguousarray(tab.r0, float), tab.G,
@@ -761,11 +905,20 @@ class WheelRailElement:
         self._no_rows = np.zeros((0, 6 + self.n_modes))
         self._element, self._jacobian, self._residual_matrices = compiled_element()
         n_r = max(self.n_residual_per_wheel, 2)
-        self._osc = np.zeros((n_w, 3, n_r, n_r))
+        sizes = n_r * np.diff(self._groups)
+        self._osc = np.zeros((sizes.size, 3, sizes.max(), sizes.max()))
         self._M_res = np.zeros((self.n_residual, self.n_residual))
-        blocks = n_r * np.arange(n_w)[:, None, None] + np.zeros((1, n_r, n_r), np.int64)
-        self._block_rows = (blocks + np.arange(n_r)[None, :, None]).ravel()  # n_r × n_r blocks on the diagonal
-        self._block_cols = (blocks + np.arange(n_r)[None, None, :]).ravel()
+        # each group's s × s block on the diagonal: its rows, columns and place in _osc
+        gi, ga, gb, rows, cols = [], [], [], [], []
+        for g, (first, size) in enumerate(zip(n_r * self._groups[:-1], sizes, strict=True)):
+            a, b = np.meshgrid(np.arange(size), np.arange(size), indexing="ij")
+            gi.append(np.full(a.size, g))
+            ga.append(a.ravel())
+            gb.append(b.ravel())
+            rows.append(first + a.ravel())
+            cols.append(first + b.ravel())
+        self._block_g, self._block_a, self._block_b = (np.concatenate(v) for v in (gi, ga, gb))
+        self._block_rows, self._block_cols = np.concatenate(rows), np.concatenate(cols)
         # the same blocks as (row, column, value) triplets for Exudyn's mass callback
         self._M_triplets = np.zeros((self._block_rows.size, 3))
         self._M_triplets[:, 0] = self._block_rows
@@ -824,18 +977,32 @@ class WheelRailElement:
         return K, D
 
     def residual_matrices(self, px: np.ndarray | None = None) -> np.ndarray:
-        """(n_wheels, 3, n_r, n_r): K_ξ [N/m], M_ξ [kg] and C_ξ [N s/m] of every wheel's
-        residual rail model at wheel positions ``px`` (n_wheels,) [m]; default: the
-        positions of the last evaluation. A work array, overwritten by the next call."""
+        """(n_groups, 3, s, s): K_ξ [N/m], M_ξ [kg] and C_ξ [N s/m] of every residual
+        group's rail model (s = n_r × the largest group's wheels; a smaller group fills
+        the leading block) at wheel positions ``px`` (n_wheels,) [m]; default: the
+        positions of the last evaluation. Every wheel alone: (n_wheels, 3, n_r, n_r).
+        A work array, overwritten by the next call."""
         x = self.rail_state[:, 3] if px is None else np.asarray(px, float)
-        self._residual_matrices(self._rail_x, self._rail_res, x, self._osc)
+        self._residual_matrices(self._rail_x, self._rail_res, self._pairs, self._groups, x, self._osc)
         return self._osc
+
+    def _residual_block_values(self, j: int, px: np.ndarray | None = None) -> np.ndarray:
+        """The entries of matrix j (0 K, 1 M, 2 C) of every group's block, in the order of
+        ``_block_rows`` / ``_block_cols``."""
+        return self.residual_matrices(px)[self._block_g, j, self._block_a, self._block_b]
 
     def residual_mass(self, px: np.ndarray | None = None) -> np.ndarray:
         """The residual rail models' mass matrix (n_residual, n_residual) [kg], block
-        diagonal, at ``px`` as in :meth:`residual_matrices`. A work array."""
-        self._M_res[self._block_rows, self._block_cols] = self.residual_matrices(px)[:, 1].ravel()
+        diagonal by group, at ``px`` as in :meth:`residual_matrices`. A work array."""
+        self._M_res[self._block_rows, self._block_cols] = self._residual_block_values(1, px)
         return self._M_res
+
+    def residual_damping_force(self, rates: np.ndarray, px: np.ndarray | None = None) -> np.ndarray:
+        """C_ξ ξ̇ (n_residual,) [N] of the residual rail models for their rates ``rates``,
+        at ``px`` as in :meth:`residual_matrices`."""
+        out = np.zeros(self.n_residual)
+        np.add.at(out, self._block_rows, self._residual_block_values(2, px) * np.asarray(rates)[self._block_cols])
+        return out
 
     def force_user_function(self):
         """The ``forceUserFunction`` for the ObjectGenericODE2."""
@@ -861,7 +1028,7 @@ class WheelRailElement:
         n, triplets = self.n_residual, self._M_triplets
 
         def uf(mbs, t, itemNumber, q, q_t):  # noqa: ARG001 - Exudyn's signature
-            triplets[:, 2] = self.residual_matrices()[:, 1].ravel()
+            triplets[:, 2] = self._residual_block_values(1)
             mc = exu.MatrixContainer()
             mc.SetWithSparseMatrixCSR(n, n, triplets)
             return mc

@@ -517,20 +517,18 @@ def _rail_residual_pairs(model: StructureModel, lu, shapes: np.ndarray, omega: n
         W = (model.K @ V, model.M @ V, model.C @ V)
         ER = E.T @ R
 
-        def cols(li, k, n_win=n_win, n_loads=n_loads):  # the 4p columns of window node k of line li, by group
-            base = (li * n_win + k) * 4 + np.arange(4)
-            return np.concatenate([g * n_loads + base for g in range(p)])
-
         for li in range(n_lines):
             for k in range(a1 - a0):
-                c1 = cols(li, k)
-                Vt = V[:, c1].T
+                c1 = np.concatenate([g * n_loads + (li * n_win + k) * 4 + np.arange(4) for g in range(p)])
+                Vt = np.ascontiguousarray(V[:, c1].T)
                 for lj in range(n_lines):
                     n_o = min(n_offsets, n_win - k)
-                    c2 = np.concatenate([cols(lj, k + o) for o in range(n_o)])
+                    first = (lj * n_win + k) * 4  # nodes k .. k + n_o − 1 of line lj: 4 n_o columns per group
                     for j in range(3):
-                        blocks = (Vt @ W[j][:, c2]).reshape(4 * p, n_o, 4 * p)
-                        out[li, lj, a0 + k, :n_o, j] = np.moveaxis(blocks, 1, 0)
+                        for g in range(p):
+                            blocks = (Vt @ W[j][:, g * n_loads + first:g * n_loads + first + 4 * n_o])
+                            out[li, lj, a0 + k, :n_o, j, :, 4 * g:4 * g + 4] = np.moveaxis(
+                                blocks.reshape(4 * p, n_o, 4), 1, 0)
                     r1 = (li * n_win + k) * 4 + np.arange(4)
                     for o in range(n_o):
                         r2 = (lj * n_win + k + o) * 4 + np.arange(4)
@@ -650,6 +648,7 @@ def modal_basis(
     variant: str = "full",
     project_damping: bool = True,
     rail_residual_shifts_Hz=(),
+    rail_residual_coupling_m: float = 0.0,
     use_cache: bool = True,
 ) -> ModalBasis:
     """The cached modal basis of a bridge with its track.
@@ -666,6 +665,9 @@ def modal_basis(
     rail_residual_shifts_Hz
         Shift frequencies of the rail residual's harmonic Ritz vectors [Hz]
         (:attr:`ModalBasis.rail_residual`; empty: the static residual alone).
+    rail_residual_coupling_m
+        Also the residual's node-pair blocks for rail points up to this far apart [m]
+        (:attr:`ModalBasis.rail_residual_pairs`; 0: not).
     use_cache
         Read/write the modes in the on-disk cache (:mod:`railbridge.cache`), keyed by the
         bridge and track data, variant, cutoff and :data:`BASIS_VERSION`.
@@ -684,7 +686,8 @@ def modal_basis(
     def compute():
         model = build_model(bridge, track, variant)
         return basis_from_model(model, f_cut, bridge.modal.damping_ratio, project_damping=project_damping,
-                                rail_residual_shifts_Hz=shifts).to_arrays()
+                                rail_residual_shifts_Hz=shifts,
+                                rail_residual_coupling_m=rail_residual_coupling_m).to_arrays()
 
     key = {
         "bridge": bridge,
@@ -696,6 +699,8 @@ def modal_basis(
     }
     if shifts:  # (keyed only when given: the static residual's blocks are unchanged by them)
         key["rail_residual_shifts_Hz"] = shifts
+    if rail_residual_coupling_m > 0:  # (likewise)
+        key["rail_residual_coupling_m"] = float(rail_residual_coupling_m)
     arrays = cached_arrays("structure-modes", key, compute) if use_cache else compute()
     return ModalBasis.from_arrays(
         arrays, {"cutoff_Hz": f_cut, "variant": variant, "bridge": bridge.name, "track": track.name}

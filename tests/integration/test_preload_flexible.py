@@ -84,15 +84,10 @@ def test_crossing_starts_without_transient_on_smooth_track():
     assert dev.max() < 0.01, dev.max()
 
 
-def test_static_rail_deflection_under_a_wagon_is_near_the_finite_element_one():
-    """Modes + residual oscillators give the rails' static deflection under a wagon's
-    wheels close to what the finite-element model gives for the same wheel forces (K⁻¹
-    of their consistent nodal loads), on plain track where the 30 Hz modes alone give
-    almost none of it. Measured −4.1 to −4.4 %: the oscillators leave out the coupling
-    between wheels through the truncated modes, and under a bogie the neighbouring
-    axle (1.8 m) adds +5 % of the own-wheel residual flexibility (vertical; the other
-    rail 0.1–0.3 %). The bound, 6 %, is that measured omission with its margin, not a
-    tolerance of the method."""
+def _wagon_deflection_ratios(coupling: str) -> np.ndarray:
+    """Per wheel of one loaded wagon on plain track after the static pre-load: the rail's
+    vertical position under it (modes + residual) over the finite-element deflection for
+    the same wheel forces, and the same for the modes alone."""
     import scipy.sparse.linalg as sla
 
     from railbridge.simulate import build, structure_data
@@ -101,7 +96,8 @@ def test_static_rail_deflection_under_a_wagon_is_near_the_finite_element_one():
 
     sc = _smooth_quick()  # the wagon's front 10 m before the bridge, all on plain track
     sc = dataclasses.replace(sc, train=("gondola_loaded",),
-                             structure=dataclasses.replace(sc.structure, start_before_bridge=10.0))
+                             structure=dataclasses.replace(sc.structure, start_before_bridge=10.0,
+                                                           rail_residual_coupling=coupling))
     m = build(sc)
     el = m.element
     sd = m.mbs.systemData
@@ -114,12 +110,39 @@ def test_static_rail_deflection_under_a_wagon_is_near_the_finite_element_one():
     f = sum(-el.wheels[iw, 2] * rail_load_vector(fe, line, x, 2) - el.wheels[iw, 1] * rail_load_vector(fe, line, x, 1)
             for iw, (line, x) in enumerate(wheels))
     u = sla.spsolve(fe.K.tocsc(), f)
+    out = []
     for iw, (line, x) in enumerate(wheels):
         w_fe = rail_load_vector(fe, line, x, 2) @ u
         # rail_state holds the rail's vertical position under the wheel (modes + residual)
         modes_only = el.rail_state[iw, 1] - q[-el.n_residual + el.n_residual_per_wheel * iw + 1]
-        assert abs(modes_only / w_fe) < 0.05  # the modes alone: the plain track is rigid
-        assert el.rail_state[iw, 1] == pytest.approx(w_fe, rel=0.06), iw
+        out.append((el.rail_state[iw, 1] / w_fe, modes_only / w_fe))
+    return np.array(out)
+
+
+def test_static_rail_deflection_under_a_wagon_is_near_the_finite_element_one():
+    """Modes + residual oscillators give the rails' static deflection under a wagon's
+    wheels close to what the finite-element model gives for the same wheel forces (K⁻¹
+    of their consistent nodal loads), on plain track where the 30 Hz modes alone give
+    almost none of it. Measured −4.1 to −4.4 %: the oscillators leave out the coupling
+    between wheels through the truncated modes, and under a bogie the neighbouring
+    axle (1.8 m) adds +5 % of the own-wheel residual flexibility (vertical; the other
+    rail 0.1–0.3 %). The bound, 6 %, is that measured omission with its margin, not a
+    tolerance of the method."""
+    ratios = _wagon_deflection_ratios("wheel")
+    assert np.all(np.abs(ratios[:, 1]) < 0.05)  # the modes alone: the plain track is rigid
+    np.testing.assert_allclose(ratios[:, 0], 1.0, rtol=0, atol=0.06)
+
+
+def test_static_rail_deflection_under_a_wagon_with_shared_bogie_residuals():
+    """With one residual rail model per bogie (``rail_residual_coupling = 'bogie'``) the
+    neighbouring axle's and the other rail's share of the truncated flexibility is kept
+    (ModalBasis.rail_residual_group, exact statically within a bogie), and the rails'
+    static deflection under the wagon's wheels is the finite-element one for the same
+    wheel forces up to the coupling between the two bogies (6.5 m apart), which it
+    still leaves out."""
+    ratios = _wagon_deflection_ratios("bogie")
+    print("rail deflection / finite element, per wheel:", np.round(ratios[:, 0], 5))
+    np.testing.assert_allclose(ratios[:, 0], 1.0, rtol=0, atol=0.005)
 
 
 def test_element_residual_oscillators_are_the_basis_ones():
@@ -139,3 +162,29 @@ def test_element_residual_oscillators_are_the_basis_ones():
     assert n_r == 6  # the default residual: the static vectors and one harmonic shift
     np.testing.assert_array_equal(M[:n_r, :n_r], mats[0, 1])
     assert not M[:n_r, n_r:].any()
+
+
+def test_element_shared_residual_models_are_the_basis_ones():
+    # with one residual model per bogie the element's compiled group matrices are
+    # ModalBasis.rail_residual_group's (the form tests/unit/test_rail_residual.py checks
+    # against the finite-element model), and the mass callback holds each group's block
+    from railbridge.simulate import build
+
+    sc = _smooth_quick()
+    m = build(dataclasses.replace(sc, structure=dataclasses.replace(sc.structure, rail_residual_coupling="bogie")))
+    el = m.element
+    x = np.repeat(el.ref[:, 0], 2) + np.tile([0.0, 0.23], el.ref.shape[0])  # at and between sleepers
+    mats = el.residual_matrices(x).copy()
+    groups = el.residual_groups
+    n_r = el.n_residual_per_wheel
+    assert np.diff(groups).tolist() == [6, 6, 4, 4]  # the locomotive's two Co bogies, the wagon's two
+    for g, (w0, w1) in enumerate(zip(groups[:-1], groups[1:], strict=True)):
+        s = n_r * (w1 - w0)
+        ref = m.basis.rail_residual_group([(w % 2, x[w]) for w in range(w0, w1)])
+        for mine, r in zip(mats[g], ref, strict=True):
+            np.testing.assert_allclose(mine[:s, :s], r, rtol=1e-9, atol=1e-11 * np.abs(r).max())
+    M = el.residual_mass(x)
+    s0 = n_r * (groups[1] - groups[0])
+    np.testing.assert_array_equal(M[:s0, :s0], mats[0, 1, :s0, :s0])
+    assert not M[:s0, s0:].any()
+    assert np.abs(M[:n_r, n_r:s0]).max() > 0  # the bogie's wheels share their model

@@ -18,11 +18,17 @@ from railbridge.paths import scenarios_dir  # noqa: E402
 from railbridge.scenario import load_scenario  # noqa: E402
 
 
-@pytest.fixture(scope="module")
-def quick_model():
+@pytest.fixture(scope="module", params=["wheel", "bogie"])
+def quick_model(request):
+    """The quick default crossing, with a residual rail model per wheel or per bogie
+    (``structure.rail_residual_coupling``)."""
+    import dataclasses
+
     from railbridge.simulate import build
 
-    return build(quick_variant(load_scenario(scenarios_dir() / "default.toml")))
+    sc = quick_variant(load_scenario(scenarios_dir() / "default.toml"))
+    sc = dataclasses.replace(sc, structure=dataclasses.replace(sc.structure, rail_residual_coupling=request.param))
+    return build(sc)
 
 
 def _perturbed_state(model, seed=1):
