@@ -99,7 +99,9 @@ class StructureSpec:
         "which wheels share one residual rail model: 'wheel' (each its own; the truncated modes' coupling between "
         "wheels left out) or 'bogie' (all wheels of a bogie: the Galerkin projection onto all their Ritz vectors, "
         "which keeps the truncated modes' coupling to the neighbouring axle and the other rail; "
-        "ModalBasis.rail_residual_group)", default="wheel")
+        "ModalBasis.rail_residual_group; with it the quick default crossing's maxima of Q, Y/Q, unloading and "
+        "deck acceleration move by less than 3 % when the mode cutoff is doubled, benchmarks/convergence.py)",
+        default="bogie")
     start_before_bridge: float = param("train front ahead of the bridge start at t = 0", unit="m", ge=10.0,
                                        default=10.0, key="start_before_bridge_m")
     irregularity_ramp: float = param(

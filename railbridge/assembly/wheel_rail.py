@@ -319,6 +319,8 @@ def _build_element_kernel():
                                         acc += wts[a, p_] * rail_res[la, es[a], j, ra + p_, rb + r] * wts[a, r]
                                 g[j, a * n_r + A, a * n_r + B] = acc
                     continue
+                if b < a:  # the (b, a) block is the transpose of (a, b), filled below
+                    continue
                 for na in range(2):
                     for nb_ in range(2):
                         n1_ = es[a] + na
@@ -340,8 +342,7 @@ def _build_element_kernel():
                                                 v = pairs[lb, la, n2_, -o, j, ib0 + r, ia0 + p_]
                                             acc += wts[a, 2 * na + p_] * v * wts[b, 2 * nb_ + r]
                                     g[j, a * n_r + A, b * n_r + B] += acc
-        for j in range(3):
-            g[j] = 0.5 * (g[j] + g[j].T)
+                                    g[j, b * n_r + B, a * n_r + A] += acc
         k = np.linalg.inv(g[0])
         k = 0.5 * (k + k.T)
         for a in range(size):

@@ -150,7 +150,8 @@ def test_element_residual_oscillators_are_the_basis_ones():
     # the form tests/unit/test_rail_residual.py checks against the finite-element model
     from railbridge.simulate import build
 
-    m = build(_smooth_quick())
+    sc = _smooth_quick()
+    m = build(dataclasses.replace(sc, structure=dataclasses.replace(sc.structure, rail_residual_coupling="wheel")))
     el = m.element
     x = np.repeat(el.ref[:, 0], 2) + np.tile([0.0, 0.23], el.ref.shape[0])  # at and between sleepers
     mats = el.residual_matrices(x).copy()
