@@ -363,10 +363,12 @@ def _build_element_kernel():
             group_residual(rail_x, rail_res, pairs, w0, w1, px[w0:w1], out[gi])
 
     @numba.njit(cache=True)
-    def residual_forces(q, q_t, nr, n_r, rail_x, rail_res, pairs, groups, px, G, Q):
-        """Q[ξ rows] −= K_ξ ξ + C_ξ ξ̇, group by group (G: work array (3, s_max, s_max))."""
+    def residual_forces(q, q_t, nr, n_r, rail_x, rail_res, pairs, groups, px, mats, Q):
+        """Q[ξ rows] −= K_ξ ξ + C_ξ ξ̇, group by group; each group's K_ξ, M_ξ, C_ξ at px
+        are left in mats (n_groups, 3, s_max, s_max), as ``residual_matrices`` gives them."""
         for gi in range(groups.size - 1):
             w0, w1 = groups[gi], groups[gi + 1]
+            G = mats[gi]
             group_residual(rail_x, rail_res, pairs, w0, w1, px[w0:w1], G)
             base = nr + n_r * w0
             size = n_r * (w1 - w0)
@@ -537,17 +539,13 @@ def _build_element_kernel():
     def element(q, q_t, ref, e_w, e_r, r0, tid_ws, h_r, roll_on, n_modes, rail_x, rail_shape, res_on, rail_res,
                 pairs, groups, irr_x0, irr_dx, irr, irr_slope,
                 data, u0, du, phi0, dphi, r0s, G, mu, law, damping, v_min, nfs, lr, X, Y, Pp, vals,
-                given, mode, state, side, tid, pts, whl, rail, rows, Q):
+                given, mode, state, side, tid, pts, whl, rail, rows, mats, Q):
         n_ws = ref.shape[0]
         nb = 6 * n_ws
         nr = nb + n_modes
         z = np.zeros(21)
         out = np.zeros(10)
         n_r = 2 * (rail_res.shape[3] // 8)
-        s_max = 0
-        for gi in range(groups.size - 1):
-            s_max = max(s_max, n_r * (groups[gi + 1] - groups[gi]))
-        osc = np.zeros((3, s_max, s_max))
         pxw = np.empty(2 * n_ws)
         for i in range(Q.size):
             Q[i] = 0.0
@@ -586,7 +584,7 @@ def _build_element_kernel():
                         rows[iw, c] = out[c]
                     modal_force(rows[iw], 6, n_modes, rail_shape, k, e, xi, h, out[6], out[7], out[8], out[9])
         if res_on:  # the residual models' springs and dampers, group by group
-            residual_forces(q, q_t, nr, n_r, rail_x, rail_res, pairs, groups, pxw, osc, Q)
+            residual_forces(q, q_t, nr, n_r, rail_x, rail_res, pairs, groups, pxw, mats, Q)
 
     @numba.njit(cache=True)
     def jacobian(q, q_t, ref, e_w, e_r, r0, tid_ws, h_r, roll_on, n_modes, rail_x, rail_shape, res_on, rail_res,
@@ -908,6 +906,7 @@ class WheelRailElement:
         n_r = max(self.n_residual_per_wheel, 2)
         sizes = n_r * np.diff(self._groups)
         self._osc = np.zeros((sizes.size, 3, sizes.max(), sizes.max()))
+        self._evaluated = np.zeros_like(self._osc)  # the same, as the last evaluation computed them
         self._M_res = np.zeros((self.n_residual, self.n_residual))
         # each group's s × s block on the diagonal: its rows, columns and place in _osc
         gi, ga, gb, rows, cols = [], [], [], [], []
@@ -949,7 +948,7 @@ class WheelRailElement:
         given, mode = self._normal_input(normal_mode)
         self._element(np.asarray(q, float), np.asarray(q_t, float), *self._args, given, mode,
                       self.state, self.side, self.tid, self.points, self.wheels, self.rail_state,
-                      self.wheel_rows if self.per_wheel else self._no_rows, self.Q)
+                      self.wheel_rows if self.per_wheel else self._no_rows, self._evaluated, self.Q)
         self.evaluations += 1
         return self.Q
 
@@ -983,6 +982,8 @@ class WheelRailElement:
         the leading block) at wheel positions ``px`` (n_wheels,) [m]; default: the
         positions of the last evaluation. Every wheel alone: (n_wheels, 3, n_r, n_r).
         A work array, overwritten by the next call."""
+        if px is None and self.evaluations and self.n_residual:
+            return self._evaluated  # the kernel left them there, at the last evaluation's positions
         x = self.rail_state[:, 3] if px is None else np.asarray(px, float)
         self._residual_matrices(self._rail_x, self._rail_res, self._pairs, self._groups, x, self._osc)
         return self._osc

@@ -189,3 +189,8 @@ def test_element_shared_residual_models_are_the_basis_ones():
     np.testing.assert_array_equal(M[:s0, :s0], mats[0, 1, :s0, :s0])
     assert not M[:s0, s0:].any()
     assert np.abs(M[:n_r, n_r:s0]).max() > 0  # the bogie's wheels share their model
+    # without positions: the matrices of the last evaluation, as its kernel computed them
+    q = np.asarray(m.mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Initial))[m.element_index]
+    el.evaluate(q, 0 * q)
+    last = el.residual_matrices().copy()
+    np.testing.assert_array_equal(last, el.residual_matrices(el.rail_state[:, 3].copy()))
