@@ -242,12 +242,9 @@ def _build_element_kernel():
                                   + n3 * rail_shape[line, e + 1, 2, m] + n4 * rail_shape[line, e + 1, 5, m]))
 
     @numba.njit(cache=True)
-    def residual_oscillator(rail_x, rail_res, line, x, out):
-        """out (3, n_r, n_r) = the residual rail model's stiffness K_ξ, mass M_ξ and
-        damping C_ξ under a wheel at x (ModalBasis.rail_residual_at, scalar form;
-        clamped to the first or last rail element off the table): the element's Ritz
-        blocks reduced with the Hermite weights, K_ξ = K_V⁻¹, M_ξ = K_ξ M_V K_ξ,
-        C_ξ = K_ξ C_V K_ξ."""
+    def residual_weights(rail_x, line, x):
+        """(e, n1, n2, n3, n4): the rail element under x (clamped to the first or last off
+        the table) and the Hermite weights of a point load there."""
         xs = rail_x[line]
         n = xs.size
         e = np.searchsorted(xs, x, side="right") - 1
@@ -255,9 +252,12 @@ def _build_element_kernel():
         h = xs[e + 1] - xs[e]
         xi = min(max((x - xs[e]) / h, 0.0), 1.0)
         n1, n2, n3, n4, _, _, _, _ = hermite(xi, h)
-        w = (n1, n2, n3, n4)
-        n_r = out.shape[1]
-        g = np.zeros((3, n_r, n_r))  # K_V, M_V, C_V
+        return e, n1, n2, n3, n4
+
+    @numba.njit(cache=True)
+    def own_block(rail_res, line, e, w, n_r, g, off):
+        """g[:, off:off+n_r, off:off+n_r] = a wheel's own Ritz blocks K_V, M_V, C_V: its rail
+        element's blocks reduced with the load's Hermite weights w (4,)."""
         for j in range(3):
             for A in range(n_r):
                 ra = 8 * (A // 2) + 4 * (A % 2)
@@ -267,7 +267,20 @@ def _build_element_kernel():
                     for p in range(4):
                         for r in range(4):
                             acc += w[p] * rail_res[line, e, j, ra + p, rb + r] * w[r]
-                    g[j, A, B] = acc
+                    g[j, off + A, off + B] = acc
+
+    @numba.njit(cache=True)
+    def residual_oscillator(rail_x, rail_res, line, x, out):
+        """out (3, n_r, n_r) = the residual rail model's stiffness K_ξ, mass M_ξ and
+        damping C_ξ under a wheel at x (ModalBasis.rail_residual_at, scalar form;
+        clamped to the first or last rail element off the table): the element's Ritz
+        blocks reduced with the Hermite weights, K_ξ = K_V⁻¹, M_ξ = K_ξ M_V K_ξ,
+        C_ξ = K_ξ C_V K_ξ."""
+        e, n1, n2, n3, n4 = residual_weights(rail_x, line, x)
+        w = np.array([n1, n2, n3, n4])
+        n_r = out.shape[1]
+        g = np.zeros((3, n_r, n_r))  # K_V, M_V, C_V
+        own_block(rail_res, line, e, w, n_r, g, 0)
         k = np.linalg.inv(g[0])
         out[0] = 0.5 * (k + k.T)
         for j in (1, 2):
@@ -294,12 +307,7 @@ def _build_element_kernel():
         es = np.empty(n, np.int64)
         wts = np.empty((n, 4))
         for a in range(n):
-            xs = rail_x[(w0 + a) % 2]
-            e = np.searchsorted(xs, px[a], side="right") - 1
-            e = min(max(e, 0), xs.size - 2)
-            h = xs[e + 1] - xs[e]
-            xi = min(max((px[a] - xs[e]) / h, 0.0), 1.0)
-            n1, n2, n3, n4, _, _, _, _ = hermite(xi, h)
+            e, n1, n2, n3, n4 = residual_weights(rail_x, (w0 + a) % 2, px[a])
             es[a] = e
             wts[a, 0], wts[a, 1], wts[a, 2], wts[a, 3] = n1, n2, n3, n4
         g = np.zeros((3, size, size))  # K_V, M_V, C_V
@@ -308,16 +316,7 @@ def _build_element_kernel():
             for b in range(n):
                 lb = (w0 + b) % 2
                 if a == b:
-                    for j in range(3):
-                        for A in range(n_r):
-                            ra = 8 * (A // 2) + 4 * (A % 2)
-                            for B in range(n_r):
-                                rb = 8 * (B // 2) + 4 * (B % 2)
-                                acc = 0.0
-                                for p_ in range(4):
-                                    for r in range(4):
-                                        acc += wts[a, p_] * rail_res[la, es[a], j, ra + p_, rb + r] * wts[a, r]
-                                g[j, a * n_r + A, a * n_r + B] = acc
+                    own_block(rail_res, la, es[a], wts[a], n_r, g, a * n_r)
                     continue
                 if b < a:  # the (b, a) block is the transpose of (a, b), filled below
                     continue

@@ -145,16 +145,23 @@ def test_static_rail_deflection_under_a_wagon_with_shared_bogie_residuals():
     np.testing.assert_allclose(ratios[:, 0], 1.0, rtol=0, atol=0.005)
 
 
-def test_element_residual_oscillators_are_the_basis_ones():
-    # the element's compiled K_ξ, M_ξ, C_ξ (scalar form) against ModalBasis.rail_residual_at,
-    # the form tests/unit/test_rail_residual.py checks against the finite-element model
+def _residual_models(coupling: str):
+    """The smooth quick crossing's model with ``rail_residual_coupling`` = coupling, wheel
+    positions at and between sleepers, and the element's residual matrices there."""
     from railbridge.simulate import build
 
     sc = _smooth_quick()
-    m = build(dataclasses.replace(sc, structure=dataclasses.replace(sc.structure, rail_residual_coupling="wheel")))
+    m = build(dataclasses.replace(sc, structure=dataclasses.replace(sc.structure, rail_residual_coupling=coupling)))
     el = m.element
-    x = np.repeat(el.ref[:, 0], 2) + np.tile([0.0, 0.23], el.ref.shape[0])  # at and between sleepers
-    mats = el.residual_matrices(x).copy()
+    x = np.repeat(el.ref[:, 0], 2) + np.tile([0.0, 0.23], el.ref.shape[0])
+    return m, x, el.residual_matrices(x).copy()
+
+
+def test_element_residual_oscillators_are_the_basis_ones():
+    # the element's compiled K_ξ, M_ξ, C_ξ (scalar form) against ModalBasis.rail_residual_at,
+    # the form tests/unit/test_rail_residual.py checks against the finite-element model
+    m, x, mats = _residual_models("wheel")
+    el = m.element
     for iw, xw in enumerate(x):
         for mine, ref in zip(mats[iw], m.basis.rail_residual_at(iw % 2, xw), strict=True):
             np.testing.assert_allclose(mine, ref, rtol=1e-10, atol=1e-12 * np.abs(ref).max())
@@ -169,13 +176,8 @@ def test_element_shared_residual_models_are_the_basis_ones():
     # with one residual model per bogie the element's compiled group matrices are
     # ModalBasis.rail_residual_group's (the form tests/unit/test_rail_residual.py checks
     # against the finite-element model), and the mass callback holds each group's block
-    from railbridge.simulate import build
-
-    sc = _smooth_quick()
-    m = build(dataclasses.replace(sc, structure=dataclasses.replace(sc.structure, rail_residual_coupling="bogie")))
+    m, x, mats = _residual_models("bogie")
     el = m.element
-    x = np.repeat(el.ref[:, 0], 2) + np.tile([0.0, 0.23], el.ref.shape[0])  # at and between sleepers
-    mats = el.residual_matrices(x).copy()
     groups = el.residual_groups
     n_r = el.n_residual_per_wheel
     assert np.diff(groups).tolist() == [6, 6, 4, 4]  # the locomotive's two Co bogies, the wagon's two
