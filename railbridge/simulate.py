@@ -15,7 +15,9 @@ Pipeline (:func:`simulate`):
    (:mod:`railbridge.assembly.wheel_rail`) with a residual rail model under every
    wheel for the track flexibility and dynamics the truncated modes leave out
    (``structure.rail_residual``, default on; six coordinates per wheel with the default
-   ``structure.rail_residual_shifts_hz = [80]``). With ``contact.normal_coupling =
+   ``structure.rail_residual_shifts_hz = [80]``), shared by the wheels of each bogie
+   (``structure.rail_residual_coupling = "bogie"``, default) so that the truncated
+   modes' coupling between its axles is kept. With ``contact.normal_coupling =
    "constraint"`` the treads are then coupled by constraint equations instead of Hertz
    (:mod:`railbridge.assembly.constraint_contact`; applied after the pre-load, which it
    lifts to zero tread approach).
