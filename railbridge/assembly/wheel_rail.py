@@ -270,38 +270,16 @@ def _build_element_kernel():
                     g[j, off + A, off + B] = acc
 
     @numba.njit(cache=True)
-    def residual_oscillator(rail_x, rail_res, line, x, out):
-        """out (3, n_r, n_r) = the residual rail model's stiffness K_ξ, mass M_ξ and
-        damping C_ξ under a wheel at x (ModalBasis.rail_residual_at, scalar form;
-        clamped to the first or last rail element off the table): the element's Ritz
-        blocks reduced with the Hermite weights, K_ξ = K_V⁻¹, M_ξ = K_ξ M_V K_ξ,
-        C_ξ = K_ξ C_V K_ξ."""
-        e, n1, n2, n3, n4 = residual_weights(rail_x, line, x)
-        w = np.array([n1, n2, n3, n4])
-        n_r = out.shape[1]
-        g = np.zeros((3, n_r, n_r))  # K_V, M_V, C_V
-        own_block(rail_res, line, e, w, n_r, g, 0)
-        k = np.linalg.inv(g[0])
-        out[0] = 0.5 * (k + k.T)
-        for j in (1, 2):
-            t = out[0] @ g[j] @ out[0]
-            out[j] = 0.5 * (t + t.T)
-
-    @numba.njit(cache=True)
     def group_residual(rail_x, rail_res, pairs, w0, w1, px, out):
         """out[:, :s, :s] (s = n_r (w1 − w0)) = K_ξ, M_ξ, C_ξ of the residual rail model
         shared by wheels w0 … w1−1 at px (w1 − w0,) (ModalBasis.rail_residual_group,
-        scalar form; line = wheel index mod 2): each wheel's own block from its rail
-        element's Ritz blocks (as ``residual_oscillator``), the cross blocks from the
-        node-pair blocks ``pairs``; K_ξ = K_V⁻¹, M_ξ = K_ξ M_V K_ξ, C_ξ = K_ξ C_V K_ξ.
-        One wheel: ``residual_oscillator``'s model."""
+        scalar form; line = wheel index mod 2; clamped to the first or last rail element
+        off the table): each wheel's own block from its rail element's Ritz blocks
+        reduced with the Hermite weights, the cross blocks from the node-pair blocks
+        ``pairs``; K_ξ = K_V⁻¹, M_ξ = K_ξ M_V K_ξ, C_ξ = K_ξ C_V K_ξ. One wheel alone
+        is ModalBasis.rail_residual_at's model (``pairs`` not read)."""
         n_r = 2 * (rail_res.shape[3] // 8)
         n = w1 - w0
-        if n == 1:
-            one = np.empty((3, n_r, n_r))
-            residual_oscillator(rail_x, rail_res, w0 % 2, px[0], one)
-            out[:, :n_r, :n_r] = one
-            return
         size = n * n_r
         n_off = pairs.shape[3]
         es = np.empty(n, np.int64)
@@ -545,7 +523,6 @@ def _build_element_kernel():
         z = np.zeros(21)
         out = np.zeros(10)
         n_r = 2 * (rail_res.shape[3] // 8)
-        pxw = np.empty(2 * n_ws)
         for i in range(Q.size):
             Q[i] = 0.0
         for i in range(n_ws):
@@ -572,7 +549,6 @@ def _build_element_kernel():
                 for c in range(6):
                     Q[o + c] += out[c]
                 modal_force(Q, nb, n_modes, rail_shape, k, e, xi, h, out[6], out[7], out[8], out[9])
-                pxw[iw] = px
                 if res_on:  # M ξ'' + C ξ' + K ξ = (−f_y, −f_z, 0, …), the wheel's force on the rail
                     Q[ir] = -out[7]
                     Q[ir + 1] = -out[8]
@@ -582,8 +558,8 @@ def _build_element_kernel():
                     for c in range(6):
                         rows[iw, c] = out[c]
                     modal_force(rows[iw], 6, n_modes, rail_shape, k, e, xi, h, out[6], out[7], out[8], out[9])
-        if res_on:  # the residual models' springs and dampers, group by group
-            residual_forces(q, q_t, nr, n_r, rail_x, rail_res, pairs, groups, pxw, mats, Q)
+        if res_on:  # the residual models' springs and dampers, group by group, at the wheels' x
+            residual_forces(q, q_t, nr, n_r, rail_x, rail_res, pairs, groups, rail[:, 3], mats, Q)
 
     @numba.njit(cache=True)
     def jacobian(q, q_t, ref, e_w, e_r, r0, tid_ws, h_r, roll_on, n_modes, rail_x, rail_shape, res_on, rail_res,
