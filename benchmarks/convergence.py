@@ -9,6 +9,7 @@ of every verdict criterion and its change against the base run; asserts nothing.
     python benchmarks/convergence.py --time-step 1        # base run at 1 ms (dt/2 then 0.5 ms)
     python benchmarks/convergence.py --no-half-step --cutoff-factors 2 4   # is the 2x cutoff converged?
     python benchmarks/convergence.py --rail-residual-shifts      # one residual oscillator per wheel
+    python benchmarks/convergence.py --cutoff 15 --no-half-step  # a lower base cutoff against its double
 
 The criteria are computed as the verdict computes them (railbridge.evaluate.verdict:
 EN 14363 filtering for Y/Q and ΣY, EN 1990 A2 filter for the deck acceleration), plus
@@ -65,6 +66,8 @@ def main() -> None:
                    help="structure.full_modal_damping = true (the full projected damping matrix)")
     p.add_argument("--rail-residual-coupling", choices=("wheel", "bogie"), default=None,
                    help="structure.rail_residual_coupling (default: the scenario's)")
+    p.add_argument("--cutoff", type=float, default=None,
+                   help="base mode cutoff [Hz] (default: the scenario's, else the bridge data's)")
     p.add_argument("--no-half-step", action="store_true", help="leave out the dt/2 run")
     p.add_argument("--cutoff-factors", nargs="*", type=float, default=(2.0,),
                    help="cutoff multiples to run (default 2; e.g. 2 4 to see whether 2x has converged; "
@@ -88,6 +91,8 @@ def main() -> None:
           f"{base.structure.rail_residual_coupling}); modal damping "
           f"{'full' if base.structure.full_modal_damping else 'diagonal'}; "
           f"time step {base.solver.time_step * 1e3:g} ms")
+    if args.cutoff is not None:
+        base = dataclasses.replace(base, structure=dataclasses.replace(base.structure, mode_cutoff=args.cutoff))
     cutoff = base.structure.mode_cutoff
     if cutoff is None:
         bridge, _ = structure_data(base)

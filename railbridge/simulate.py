@@ -445,6 +445,20 @@ def _structure_damping_force(element, structure, x_wheelsets, rates):
     return out
 
 
+def _static_balanced(r_load, r_struct, modal_force, axle_load, tol: float) -> bool:
+    """Whether the static pre-load's Newton has converged: the modal balance (the first
+    ``modal_force.size`` entries of ``r_struct``) relative to the largest modal force;
+    the residual rail models' balance (the rest of ``r_struct``, forces in N on rail
+    displacements) and the wheel loads' ``r_load`` relative to the largest axle load.
+    Measuring the residual models' forces against the modal forces (as before) failed
+    on a 15 Hz basis, whose modal forces are small: their round-off (1e-7 N of 1e5 N)
+    stayed above the bound."""
+    nm = modal_force.size
+    force = tol * np.max(axle_load)
+    return bool(np.abs(r_struct[:nm]).max() < tol * max(np.abs(modal_force).max(), 1e-300)
+                and np.abs(r_struct[nm:]).max(initial=0.0) < force and np.abs(r_load).max() < force)
+
+
 def _static_structure(element, mbs, nodes, basis, q_static, h_ws, axle_load, iterations: int = 20,
                       tol: float = 1e-7, shift: float = 0.0, damping_force=None):
     """The static state of structure and wheelsets under the wheels' actual contact forces.
@@ -456,7 +470,8 @@ def _static_structure(element, mbs, nodes, basis, q_static, h_ws, axle_load, ite
     then the residual oscillators d when the element has them) with the element's
     Jacobian: Ω² q − Q_modal(h, s) = 0, Q_residual(h, s) = 0 (the element holds the
     oscillators' springs) and F_z,i(h, s) = static axle load of wheelset i. Stops when
-    all balance to ``tol`` (relative); returns s and h. ``shift`` moves the whole train
+    all balance to ``tol`` (relative: the modal forces to the largest modal force, the
+    residual models' forces and the wheel loads to the axle load); returns s and h. ``shift`` moves the whole train
     forward by that distance [m] (for the rates of the moving state);
     ``damping_force`` (the structure's damping force of the moving state's rates)
     joins the structure's balance.
@@ -478,8 +493,7 @@ def _static_structure(element, mbs, nodes, basis, q_static, h_ws, axle_load, ite
         Q = element.evaluate(q, q_t)
         r_load = Q[zi] - axle_load
         r_struct = stiff * q_static - Q[nb:] + (0.0 if damping_force is None else damping_force)
-        scale = max(np.abs(Q[nb:nb + nm]).max(), 1e-300)
-        if np.abs(r_struct).max() < tol * scale and np.abs(r_load).max() < tol * axle_load.max():
+        if _static_balanced(r_load, r_struct, Q[nb:nb + nm], axle_load, tol):
             break
         K = element.jacobian(q, q_t)[0]
         J = -K[np.ix_(rows, rows)]
