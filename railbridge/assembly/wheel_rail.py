@@ -89,13 +89,13 @@ class RailInput:
 def _build_element_kernel():
     import math
 
-    import numba
+    from railbridge.jit import njit
 
     contact = compiled_kernel_given()
     pts_slots = N_SLOTS
     pts_fields = len(POINT_FIELDS)
 
-    @numba.njit(cache=True)
+    @njit
     def sample(x0, dx, vals, slopes, row, x):
         f = (x - x0) / dx
         n = vals.shape[1]
@@ -105,7 +105,7 @@ def _build_element_kernel():
         t = f - i
         return (1 - t) * vals[row, i] + t * vals[row, i + 1], (1 - t) * slopes[row, i] + t * slopes[row, i + 1]
 
-    @numba.njit(cache=True)
+    @njit
     def hermite(xi, h):
         """Cubic Hermite shape functions on an interval of length h at ξ, and their
         x-derivatives (railbridge.structure.reduction.hermite_weights, scalar form)."""
@@ -119,7 +119,7 @@ def _build_element_kernel():
         d4 = 3 * xi * xi - 2 * xi
         return n1, n2, n3, n4, d1, d2, d3, d4
 
-    @numba.njit(cache=True)
+    @njit
     def rail_shapes(rail_x, rail_shape, line, x, phi):
         """phi[0:4] = (u_x, u_y, u_z, θ_x) and phi[4:8] = their x-derivatives, per mode."""
         nm = phi.shape[1]
@@ -153,7 +153,7 @@ def _build_element_kernel():
             phi[5, m] = d1 * ay + d2 * asy + d3 * by + d4 * bsy
             phi[6, m] = d1 * az + d2 * asz + d3 * bz + d4 * bsz
 
-    @numba.njit(cache=True)
+    @njit
     def rail_element(rail_x, line, x):
         """(e, ξ, h) of the rail-table interval holding x, or e = −1 outside the table."""
         xs = rail_x[line]
@@ -165,7 +165,7 @@ def _build_element_kernel():
         h = xs[e + 1] - xs[e]
         return e, (x - xs[e]) / h, h
 
-    @numba.njit(cache=True, fastmath={"reassoc", "contract"})
+    @njit(fastmath={"reassoc", "contract"})
     def modal_inputs(q, q_t, nb, n_modes, rail_shape, line, e, xi, h, z):
         """z[12:21] (see ``wheel``) from the mode shapes at the two table nodes around
         the wheel: nodal dot products with q and q̇, then the Hermite (u_y, u_z) and
@@ -221,7 +221,7 @@ def _build_element_kernel():
         z[19] = n1 * c2 + n2 * c5 + n3 * d2_ + n4 * d5_
         z[20] = (1 - xi) * c3 + xi * d3_
 
-    @numba.njit(cache=True, fastmath={"reassoc", "contract"})
+    @njit(fastmath={"reassoc", "contract"})
     def modal_force(Q, nb, n_modes, rail_shape, line, e, xi, h, fx, fy, fz, mx):
         """Q[nb:] −= Φ_xyz(x)ᵀ f + Φ_θ(x)ᵀ M_A,X: the wheel's force and moment on the
         rail (−f, −M) as generalised modal forces, through the same interpolation as
@@ -241,7 +241,7 @@ def _build_element_kernel():
                           + fz * (n1 * rail_shape[line, e, 2, m] + n2 * rail_shape[line, e, 5, m]
                                   + n3 * rail_shape[line, e + 1, 2, m] + n4 * rail_shape[line, e + 1, 5, m]))
 
-    @numba.njit(cache=True)
+    @njit
     def residual_weights(rail_x, line, x):
         """(e, n1, n2, n3, n4): the rail element under x (clamped to the first or last off
         the table) and the Hermite weights of a point load there."""
@@ -254,7 +254,7 @@ def _build_element_kernel():
         n1, n2, n3, n4, _, _, _, _ = hermite(xi, h)
         return e, n1, n2, n3, n4
 
-    @numba.njit(cache=True)
+    @njit
     def own_block(rail_res, line, e, w, n_r, g, off):
         """g[:, off:off+n_r, off:off+n_r] = a wheel's own Ritz blocks K_V, M_V, C_V: its rail
         element's blocks reduced with the load's Hermite weights w (4,)."""
@@ -269,7 +269,7 @@ def _build_element_kernel():
                             acc += w[p] * rail_res[line, e, j, ra + p, rb + r] * w[r]
                     g[j, off + A, off + B] = acc
 
-    @numba.njit(cache=True)
+    @njit
     def group_residual(rail_x, rail_res, pairs, w0, w1, px, out):
         """out[:, :s, :s] (s = n_r (w1 − w0)) = K_ξ, M_ξ, C_ξ of the residual rail model
         shared by wheels w0 … w1−1 at px (w1 − w0,) (ModalBasis.rail_residual_group,
@@ -331,7 +331,7 @@ def _build_element_kernel():
                 for b in range(size):
                     out[j, a, b] = 0.5 * (t[a, b] + t[b, a])
 
-    @numba.njit(cache=True)
+    @njit
     def residual_matrices(rail_x, rail_res, pairs, groups, px, out):
         """out (n_groups, 3, s_max, s_max): K_ξ, M_ξ, C_ξ of every residual group
         (wheels groups[g] … groups[g+1]−1) at the wheel positions px (n_w,)."""
@@ -339,7 +339,7 @@ def _build_element_kernel():
             w0, w1 = groups[gi], groups[gi + 1]
             group_residual(rail_x, rail_res, pairs, w0, w1, px[w0:w1], out[gi])
 
-    @numba.njit(cache=True)
+    @njit
     def residual_forces(q, q_t, nr, n_r, rail_x, rail_res, pairs, groups, px, mats, Q):
         """Q[ξ rows] −= K_ξ ξ + C_ξ ξ̇, group by group; each group's K_ξ, M_ξ, C_ξ at px
         are left in mats (n_groups, 3, s_max, s_max), as ``residual_matrices`` gives them."""
@@ -355,7 +355,7 @@ def _build_element_kernel():
                     acc += G[0, a, b] * q[base + b] + G[2, a, b] * q_t[base + b]
                 Q[base + a] -= acc
 
-    @numba.njit(cache=True)
+    @njit
     def wheel(z, i, k, px0, ref, e_w, e_r, r0, tid_ws, h_r, roll_on, irr_x0, irr_dx, irr, irr_slope,
               data, u0, du, phi0, dphi, r0s, G, mu, law, damping, v_min, nfs, lr, X, Y, Pp, vals,
               given, mode, state, side, tid, pts, whl, rail, out):
@@ -491,7 +491,7 @@ def _build_element_kernel():
         # moment about the rail axis A of the wheel's contact forces (wheel centre C_w)
         out[9] = roll_on * (mx + (py + oy - A_y) * fz - (pz + oz - A_z) * fy)
 
-    @numba.njit(cache=True, fastmath={"reassoc", "contract"})
+    @njit(fastmath={"reassoc", "contract"})
     def local_inputs(q, q_t, o, nb, n_modes, phi, z):
         """The local inputs ``z`` of a wheel (see ``wheel``) from the global coordinates."""
         for c in range(6):
@@ -512,7 +512,7 @@ def _build_element_kernel():
             z[19] += phi[2, m] * qm_t
             z[20] += phi[3, m] * qm_t
 
-    @numba.njit(cache=True)
+    @njit
     def element(q, q_t, ref, e_w, e_r, r0, tid_ws, h_r, roll_on, n_modes, rail_x, rail_shape, res_on, rail_res,
                 pairs, groups, irr_x0, irr_dx, irr, irr_slope,
                 data, u0, du, phi0, dphi, r0s, G, mu, law, damping, v_min, nfs, lr, X, Y, Pp, vals,
@@ -561,7 +561,7 @@ def _build_element_kernel():
         if res_on:  # the residual models' springs and dampers, group by group, at the wheels' x
             residual_forces(q, q_t, nr, n_r, rail_x, rail_res, pairs, groups, rail[:, 3], mats, Q)
 
-    @numba.njit(cache=True)
+    @njit
     def jacobian(q, q_t, ref, e_w, e_r, r0, tid_ws, h_r, roll_on, n_modes, rail_x, rail_shape, res_on, rail_res,
                  pairs, groups, irr_x0, irr_dx, irr, irr_slope,
                  data, u0, du, phi0, dphi, r0s, G, mu, law, damping, v_min, nfs, lr, X, Y, Pp, vals,

@@ -290,11 +290,11 @@ _COMPILED: dict = {}
 
 
 def _build_kernel():
-    import numba
+    from railbridge.jit import njit
 
-    fs = numba.njit(cache=True, inline="always")(fastsim_loops)
+    fs = njit(inline="always")(fastsim_loops)
 
-    @numba.njit(cache=True)
+    @njit
     def she_factor(F, muN):
         if F <= 0.0 or muN <= 0.0:
             return 1.0 if muN > 0.0 else 0.0
@@ -302,7 +302,7 @@ def _build_kernel():
         Fs = muN * (beta - beta * beta / 3.0 + beta**3 / 27.0) if beta < 3.0 else muN
         return Fs / F
 
-    @numba.njit(cache=True)
+    @njit
     def locate(axis, x):
         i = np.searchsorted(axis, x, side="right") - 1
         if i < 0:
@@ -316,7 +316,7 @@ def _build_kernel():
             t = 1.0
         return i, t
 
-    @numba.njit(cache=True)
+    @njit
     def table_law(lr, X, Y, Pp, vals, xi, eta, phi, a, b, N, G, mu):
         c = math.sqrt(a * b)
         p0 = 3.0 * N / (2.0 * math.pi * a * b)
@@ -363,7 +363,7 @@ def _build_kernel():
         muN = mu * N
         return s1 * muN * a0, s1 * s2 * muN * a1, s1 * s2 * muN * c * a2
 
-    @numba.njit(cache=True)
+    @njit
     def creep_law(law, xi, eta, phi, a, b, N, C11, C22, C23, C33, G, mu, nfs, lr, X, Y, Pp, vals):
         """(F_x, F_t, M_n) of one contact by the law coded ``law`` (the laws of ``kernel``)."""
         cc = math.sqrt(a * b)
@@ -402,7 +402,7 @@ def _build_kernel():
             Fx, Ft, Mn = table_law(lr, X, Y, Pp, vals, xi, eta, phi, a, b, N, G, mu)
         return Fx, Ft, Mn
 
-    @numba.njit(cache=True)
+    @njit
     def kernel_given(state, side, table_id, data, u0, du, phi0, dphi, r0s, G, mu, law, damping, v_min, nfs,
                      lr, X, Y, Pp, vals, given, mode, pts, whl):
         """``kernel`` with imposed normal forces: ``given`` (n_wheels, N_SLOTS) [N], NaN for
@@ -544,7 +544,7 @@ def _build_kernel():
             whl[iw, 4] = MY
             whl[iw, 5] = MZ
 
-    @numba.njit(cache=True)
+    @njit
     def kernel(state, side, table_id, data, u0, du, phi0, dphi, r0s, G, mu, law, damping, v_min, nfs,
                lr, X, Y, Pp, vals, pts, whl):
         """Hertz normal contact at every slot: ``kernel_given`` with nothing imposed."""
