@@ -5,7 +5,14 @@ track and on the spans, with the residual rail oscillators on or off.
     python scenarios/smooth_running.py [--spans 3] [--speed 80] [--no-rail-residual]
 
 On the plain approach the wheel loads vary only with the sleeper passing; on the spans
-the vehicles also respond to each span's deflection under the train.
+the vehicles also respond to each span's deflection under the train. That part is
+checked against an independent model: the train as a linear pitch-plane model
+(railbridge.vehicles.pitch_plane: carbodies and bogies bounce and pitch on their
+primary and secondary springs and dampers, wheelsets follow the rails) driven by the
+rails' deflection under each axle from the moving-load model (the train's static axle
+loads crossing the same modal basis; no contact element, no Exudyn). Both are compared
+below 20 Hz (4th-order Butterworth, zero phase), where the sleeper passing (37 Hz at
+80 km/h) is filtered out, per axle as max |ΔQ/Q0| on the spans.
 """
 
 import argparse
@@ -13,6 +20,7 @@ import argparse
 import numpy as np
 
 from railbridge.config import from_mapping
+from railbridge.crosscheck import span_wheel_loads
 from railbridge.scenario import STUDY_TRAIN, Scenario
 from railbridge.simulate import simulate
 
@@ -40,3 +48,15 @@ print(f"{args.speed:g} km/h, {args.spans} spans, residual rail oscillators "
 for name, where in regions.items():
     if where.any():
         print(f"  {name:36s} max |Q/Q0 - 1| {dq[where].max():.4f}   max |Y/Q| {yq[where].max():.4f}")
+
+# the independent check of the spans' share, per axle, below 20 Hz
+check = span_wheel_loads(model, res)
+coupled, independent = check.maxima()
+print("\nspans, below 20 Hz, max |ΔQ/Q0| per axle: coupled model | pitch-plane model on the "
+      "moving-load deflection | ratio")
+for k, (c, i) in enumerate(zip(coupled, independent, strict=True)):
+    if np.isfinite(c):
+        print(f"  axle {k + 1:2d} ({check.vehicle[k]:15s}) {c:.4f} | {i:.4f} | {c / i:.2f}")
+c_all, i_all = np.nanmax(coupled), np.nanmax(independent)
+print(f"  largest: coupled {c_all:.4f}, independent {i_all:.4f} (ratio {c_all / i_all:.2f}); rail deflection "
+      f"under the axles on the spans up to {1e3 * np.abs(check.rail_deflection[check.on_spans]).max():.1f} mm")

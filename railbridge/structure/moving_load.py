@@ -28,7 +28,7 @@ import scipy.sparse as sp
 
 from railbridge.structure.reduction import ModalBasis, hermite_weights
 
-__all__ = ["MovingLoadResult", "load_matrix", "moving_load_response", "newmark_modal"]
+__all__ = ["MovingLoadResult", "load_matrix", "moving_load_response", "newmark_modal", "rail_deflection_under_loads"]
 
 
 @dataclass
@@ -265,3 +265,31 @@ def moving_load_response(
             "full_damping": bool(full_damping),
         },
     )
+
+
+def rail_deflection_under_loads(basis: ModalBasis, x_loads: np.ndarray, loads: np.ndarray, dt: float, *,
+                                rails: Sequence[int] = (0, 1)) -> np.ndarray:
+    """The moving-load model's rail deflection under its own loads.
+
+    Vertical loads ``loads`` ``(n_loads,)`` [N, downward positive], each split equally on
+    the ``rails``, at positions ``x_loads`` ``(n_t, n_loads)`` [m] sampled every ``dt``
+    [s]; the structure starts at rest and responds through the retained modes (Newmark
+    average acceleration, diagonal modal damping). Returns the mean vertical displacement
+    of the rails under each load ``(n_t, n_loads)`` [m] (upward positive; the
+    truncated modes' static flexibility, nearly the same under every load, is left out).
+    """
+    x_loads = np.asarray(x_loads, float)
+    loads = np.asarray(loads, float).ravel()
+    if x_loads.ndim != 2 or x_loads.shape[1] != loads.size:
+        raise ValueError(f"x_loads must be (n_t, {loads.size}), got {x_loads.shape}")
+    share = 1.0 / len(rails)
+    shapes = {r: np.concatenate([basis.shape[r, :, 2, :], basis.shape[r, :, 5, :]], axis=0) for r in rails}
+    force = np.zeros((x_loads.shape[0], basis.n_modes))
+    for r, S in shapes.items():
+        force += load_matrix(basis, r, x_loads, -share * loads[None, :]) @ S
+    q, _ = newmark_modal(basis.omega, 2 * basis.damping_ratio * basis.omega, force, dt)
+    w = np.zeros_like(x_loads)
+    for k in range(loads.size):
+        for r, S in shapes.items():
+            w[:, k] += share * np.sum((load_matrix(basis, r, x_loads[:, [k]], 1.0) @ S) * q, axis=1)
+    return w

@@ -164,3 +164,19 @@ def test_modal_basis_is_cached_on_disk_by_model_data(data, tmp_path, monkeypatch
     stiffer = dataclasses.replace(trk, pads=dataclasses.replace(trk.pads, k_vertical=6e8))
     modal_basis(one, stiffer, cutoff_Hz=12.0)
     assert len(calls) == 2
+
+
+def test_rail_deflection_under_a_slow_load_is_the_static_beam_deflection(beam_basis):
+    # A point load F crossing the simply supported beam slowly (1 m/s: 25 s against the
+    # first period of 0.12 s) deflects the beam under itself by F x² (L − x)² / (3 EI L)
+    # (Euler–Bernoulli beam under a point load at x); the modes j ≤ 9 hold all but
+    # 0.2 % of it at midspan (Σ over the odd modes left out of 96/π⁴ j⁻⁴); measured 0.3 %.
+    from railbridge.structure.moving_load import rail_deflection_under_loads
+
+    F, v, dt = 1e5, 1.0, 1e-2
+    t = np.arange(0.0, L / v, dt)
+    w = rail_deflection_under_loads(beam_basis, (v * t)[:, None], np.array([F]), dt, rails=(0,))[:, 0]
+    x = v * t
+    ref = -F * x**2 * (L - x) ** 2 / (3 * EI * L)
+    mid = np.abs(x - 0.5 * L) < 5.0
+    np.testing.assert_allclose(w[mid], ref[mid], rtol=0.01)
