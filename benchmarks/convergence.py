@@ -64,7 +64,7 @@ def main() -> None:
                         "one oscillator per wheel)")
     p.add_argument("--full-modal-damping", action="store_true",
                    help="structure.full_modal_damping = true (the full projected damping matrix)")
-    p.add_argument("--rail-residual-coupling", choices=("wheel", "bogie"), default=None,
+    p.add_argument("--rail-residual-coupling", choices=("wheel", "bogie", "nearby"), default=None,
                    help="structure.rail_residual_coupling (default: the scenario's)")
     p.add_argument("--cutoff", type=float, default=None,
                    help="base mode cutoff [Hz] (default: the scenario's, else the bridge data's)")

@@ -96,7 +96,7 @@ def main() -> None:
     p.add_argument("--rail-residual-shifts", nargs="*", type=float, default=None,
                    help="structure.rail_residual_shifts_hz [Hz] (default: the scenario's; none given: one "
                         "oscillator per wheel)")
-    p.add_argument("--rail-residual-coupling", choices=("wheel", "bogie"), default=None,
+    p.add_argument("--rail-residual-coupling", choices=("wheel", "bogie", "nearby"), default=None,
                    help="structure.rail_residual_coupling (default: the scenario's)")
     args = p.parse_args()
     shifts = args.rail_residual_shifts

@@ -95,13 +95,20 @@ class StructureSpec:
         "track's sleeper-on-ballast band, 50-120 Hz, where the static residual alone misses up to 80 % of the "
         "vertical receptance; benchmarks/rail_residual.py); empty: one oscillator per wheel",
         unit="Hz", default=(80.0,), key="rail_residual_shifts_hz")
-    rail_residual_coupling: Literal["wheel", "bogie"] = param(
+    rail_residual_coupling: Literal["wheel", "bogie", "nearby"] = param(
         "which wheels share one residual rail model: 'wheel' (each its own; the truncated modes' coupling between "
-        "wheels left out) or 'bogie' (all wheels of a bogie: the Galerkin projection onto all their Ritz vectors, "
+        "wheels left out), 'bogie' (all wheels of a bogie: the Galerkin projection onto all their Ritz vectors, "
         "which keeps the truncated modes' coupling to the neighbouring axle and the other rail; "
         "ModalBasis.rail_residual_group; with it the quick default crossing's maxima of Q, Y/Q, unloading and "
-        "deck acceleration move by less than 3 % when the mode cutoff is doubled, benchmarks/convergence.py)",
+        "deck acceleration move by less than 3 % when the mode cutoff is doubled, benchmarks/convergence.py) or "
+        "'nearby' (neighbouring axles of any vehicles: the train split at its largest gaps until no group spans "
+        "more than rail_residual_group_extent; keeps also the coupling between the bogies either side of a "
+        "wagon coupling, 1.37 m apart in the study's train, closer than a bogie's own axles)",
         default="bogie")
+    rail_residual_group_extent: float = param(
+        "with rail_residual_coupling = 'nearby': the longest group of axles sharing a residual rail model "
+        "(5.5 m: two wagon bogies either side of a coupling, 5.03 m, but not a locomotive's Co bogie with the "
+        "wagon behind it, 8.4 m)", unit="m", gt=0.0, le=20.0, default=5.5, key="rail_residual_group_extent_m")
     start_before_bridge: float = param("train front ahead of the bridge start at t = 0", unit="m", ge=10.0,
                                        default=10.0, key="start_before_bridge_m")
     irregularity_ramp: float = param(

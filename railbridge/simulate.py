@@ -111,31 +111,72 @@ def structure_data(scenario: Scenario):
     return bridge, track
 
 
-def _residual_coupling_distance(scenario: Scenario, vehicles) -> float:
-    """How far apart [m] the wheels sharing a residual rail model can be: the longest
-    bogie wheelbase of the train, rounded up to 0.5 m with 0.1 m to spare (so that
-    trains of similar bogies share a cached basis); 0 when every wheel has its own."""
+def _split_by_extent(s: np.ndarray, extent: float) -> list[list[int]]:
+    """Consecutive axles (positions ``s`` behind the train front, increasing) as groups:
+    the whole train split at its largest gaps until no group spans more than
+    ``extent`` [m]. Returns the axle indices of each group, front first."""
+    groups, todo = [], [list(range(len(s)))]
+    while todo:
+        g = todo.pop()
+        if s[g[-1]] - s[g[0]] <= extent or len(g) == 1:
+            groups.append(g)
+            continue
+        cut = int(np.argmax(np.diff(s[g]))) + 1
+        todo += [g[cut:], g[:cut]]
+    return sorted(groups)
+
+
+def _residual_axle_groups(scenario: Scenario, vehicles) -> list[list[int]] | None:
+    """The axles (indices in train order) whose wheels share one residual rail model, or
+    None when every wheel has its own: the axles of each bogie (``"bogie"``), or
+    neighbouring axles of any vehicles, the train split at its largest gaps until no
+    group spans more than ``structure.rail_residual_group_extent`` (``"nearby"``; for
+    the study's train the two bogies either side of each wagon coupling, 1.37 m apart)."""
+    from railbridge.vehicles.layout import train_layout
+
     st = scenario.structure
     if not st.rail_residual or st.rail_residual_coupling == "wheel":
+        return None
+    layout = train_layout(vehicles)
+    if st.rail_residual_coupling == "nearby":
+        return _split_by_extent(np.array([w.s_from_front for w in layout.wheelsets]), st.rail_residual_group_extent)
+    groups, last = [], None
+    for i, w in enumerate(layout.wheelsets):
+        n_ax = vehicles[w.vehicle].geometry.axles_per_bogie
+        bogie = (w.vehicle, int(layout.bodies[w.body].name.rsplit("wheelset", 1)[1]) // n_ax)
+        if bogie != last:
+            groups.append([])
+            last = bogie
+        groups[-1].append(i)
+    return groups
+
+
+def _residual_coupling_distance(scenario: Scenario, vehicles) -> float:
+    """How far apart [m] the wheels sharing a residual rail model can be: the longest
+    group of axles (for ``"bogie"`` the longest bogie wheelbase), rounded up to 0.5 m with
+    0.1 m to spare (so that trains of similar bogies share a cached basis); 0 when every
+    wheel has its own."""
+    groups = _residual_axle_groups(scenario, vehicles)
+    if groups is None:
         return 0.0
-    longest = max(v.geometry.wheelbase for v in vehicles)
+    if scenario.structure.rail_residual_coupling == "bogie":
+        longest = max(v.geometry.wheelbase for v in vehicles)
+    else:
+        from railbridge.vehicles.layout import train_layout
+
+        s = np.array([w.s_from_front for w in train_layout(vehicles).wheelsets])
+        longest = max(s[g[-1]] - s[g[0]] for g in groups)
     return 0.5 * math.ceil((longest + 0.1) / 0.5)
 
 
 def _residual_groups(scenario: Scenario, ws_handles, vehicles) -> np.ndarray | None:
     """The element's ``residual_groups``: the first wheel of each group of wheels that
-    share a residual rail model (the wheels of each bogie), or None (each wheel alone).
-    A bogie's wheelsets are consecutive in the train (front bogie first)."""
-    if scenario.structure.rail_residual_coupling == "wheel":
+    share a residual rail model (:func:`_residual_axle_groups`), or None (each wheel
+    alone). The element's wheelsets are the layout's, in train order."""
+    groups = _residual_axle_groups(scenario, vehicles)
+    if groups is None:
         return None
-    starts, last = [], None
-    for i, w in enumerate(ws_handles):
-        n_ax = vehicles[w.vehicle].geometry.axles_per_bogie
-        bogie = (w.vehicle, int(w.name.rsplit("wheelset", 1)[1]) // n_ax)
-        if bogie != last:
-            starts.append(2 * i)
-            last = bogie
-    return np.array(starts + [2 * len(ws_handles)], np.int64)
+    return np.array([2 * g[0] for g in groups] + [2 * len(ws_handles)], np.int64)
 
 
 def _wheelset_geometry(spec, r0: float):

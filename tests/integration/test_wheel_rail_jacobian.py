@@ -18,17 +18,23 @@ from railbridge.paths import scenarios_dir  # noqa: E402
 from railbridge.scenario import load_scenario  # noqa: E402
 
 
-@pytest.fixture(scope="module", params=["wheel", "bogie"])
+@pytest.fixture(scope="module", params=["wheel", "bogie", "nearby"])
 def quick_model(request):
-    """The quick default crossing, with a residual rail model per wheel or per bogie
-    (``structure.rail_residual_coupling``)."""
+    """The quick default crossing, with a residual rail model per wheel, per bogie, or per
+    group of nearby axles (``structure.rail_residual_coupling``; for 'nearby' two loaded
+    wagons, so that one group holds the bogies either side of their coupling)."""
     import dataclasses
 
     from railbridge.simulate import build
 
     sc = quick_variant(load_scenario(scenarios_dir() / "default.toml"))
     sc = dataclasses.replace(sc, structure=dataclasses.replace(sc.structure, rail_residual_coupling=request.param))
-    return build(sc)
+    if request.param == "nearby":
+        sc = dataclasses.replace(sc, train=("gondola_loaded", "gondola_loaded"))
+    model = build(sc)
+    if request.param == "nearby":
+        assert np.diff(model.element.residual_groups).tolist() == [4, 8, 4]
+    return model
 
 
 def _perturbed_state(model, seed=1):
