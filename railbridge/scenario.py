@@ -103,8 +103,9 @@ class StructureSpec:
         "deck acceleration move by less than 3 % when the mode cutoff is doubled, benchmarks/convergence.py) or "
         "'nearby' (neighbouring axles of any vehicles: the train split at its largest gaps until no group spans "
         "more than rail_residual_group_extent; keeps also the coupling between the bogies either side of a "
-        "wagon coupling, 1.37 m apart in the study's train, closer than a bogie's own axles)",
-        default="bogie")
+        "wagon coupling, 1.37 m apart in the study's train, closer than a bogie's own axles: on the study train "
+        "over 3 spans, class 4 at 80 km/h, Nadal 1.074 per bogie, 1.026 nearby, 1.017 with 8.5 or 13 m groups)",
+        default="nearby")
     rail_residual_group_extent: float = param(
         "with rail_residual_coupling = 'nearby': the longest group of axles sharing a residual rail model "
         "(5.5 m: two wagon bogies either side of a coupling, 5.03 m, but not a locomotive's Co bogie with the "

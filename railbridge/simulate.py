@@ -15,9 +15,11 @@ Pipeline (:func:`simulate`):
    (:mod:`railbridge.assembly.wheel_rail`) with a residual rail model under every
    wheel for the track flexibility and dynamics the truncated modes leave out
    (``structure.rail_residual``, default on; six coordinates per wheel with the default
-   ``structure.rail_residual_shifts_hz = [80]``), shared by the wheels of each bogie
-   (``structure.rail_residual_coupling = "bogie"``, default) so that the truncated
-   modes' coupling between its axles is kept. With ``contact.normal_coupling =
+   ``structure.rail_residual_shifts_hz = [80]``), shared by the wheels of nearby axles
+   (``structure.rail_residual_coupling = "nearby"``, default: groups of at most
+   ``structure.rail_residual_group_extent_m``, 5.5 m, so the two bogies either side of a
+   wagon coupling share one; ``"bogie"``: per bogie) so that the truncated modes'
+   coupling between those axles is kept. With ``contact.normal_coupling =
    "constraint"`` the treads are then coupled by constraint equations instead of Hertz
    (:mod:`railbridge.assembly.constraint_contact`; applied after the pre-load, which it
    lifts to zero tread approach).

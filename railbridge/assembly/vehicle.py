@@ -264,22 +264,42 @@ def build_vehicle(mbs: exu.MainSystem, vehicle: VehicleData | str | os.PathLike[
     return build_train(mbs, [vehicle], **kwargs)
 
 
+def _line_fit(x: np.ndarray, dz: np.ndarray, x0: float) -> tuple[float, float]:
+    """Least-squares line dz ≈ a + s (x − x0): (a, s)."""
+    if len(x) == 1:
+        return float(dz[0]), 0.0
+    s, a = np.polyfit(np.asarray(x) - x0, np.asarray(dz), 1)
+    return float(a), float(s)
+
+
 def shift_train_heights(mbs: exu.MainSystem, train: TrainHandles, dz_ws: np.ndarray) -> None:
     """Move every wheelset's initial height by ``dz_ws`` [m] (one per wheelset, train
-    order), each bogie by the mean of its wheelsets (the front half of a vehicle's
-    wheelsets, front first, belongs to the front bogie) and each carbody by the mean of
-    its bogies: the static pre-load's rule, so the suspensions keep their static state."""
+    order) and put the bogies and carbodies where their suspensions keep their static
+    forces: each bogie on the least-squares line through its wheelsets' height changes
+    (the front half of a vehicle's wheelsets, front first, belongs to the front bogie),
+    raised and pitched (with equal primary springs at every axle, that line leaves the
+    frame's force and moment balance as they were), each carbody on the line through its
+    two bogies. A bogie whose wheelsets sink unevenly (a deflection bowl under it, or
+    the neighbouring wagon's axle 1.37 m away) is so pitched from the start; without the
+    pitch its primary springs start unevenly loaded (measured: a 42 Hz pitch oscillation
+    of 2.8 % of Q0 at the start, for a 0.47 mm difference within a bogie)."""
     layout = train.layout
     body_dz = np.zeros(len(layout.bodies))
+    body_pitch = np.zeros(len(layout.bodies))  # dz/dx of the body's line
     for i, w in enumerate(train.wheelsets):
         body_dz[train.body_nodes.index(w.node)] = dz_ws[i]
     for v, (b1, b2) in enumerate(layout.bogies):
         mine = [i for i, w in enumerate(train.wheelsets) if w.vehicle == v]
         half = len(mine) // 2
-        body_dz[b1] = np.mean(dz_ws[mine[:half]])
-        body_dz[b2] = np.mean(dz_ws[mine[half:]])
-        body_dz[layout.carbodies[v]] = 0.5 * (body_dz[b1] + body_dz[b2])
+        for b, axles in ((b1, mine[:half]), (b2, mine[half:])):
+            x = [train.wheelsets[i].x_nominal for i in axles]
+            body_dz[b], body_pitch[b] = _line_fit(x, dz_ws[axles], layout.bodies[b].position[0])
+        c = layout.carbodies[v]
+        xb = [layout.bodies[b1].position[0], layout.bodies[b2].position[0]]
+        body_dz[c], body_pitch[c] = _line_fit(xb, body_dz[[b1, b2]], layout.bodies[c].position[0])
     for b, node in enumerate(train.body_nodes):
         ic = list(mbs.GetNodeParameter(node, "initialCoordinates"))
         ic[2] += float(body_dz[b])
+        # a rotation φ about y lowers a point Δx ahead of the c.g. by φ Δx: φ = −dz/dx
+        ic[4] -= float(body_pitch[b])
         mbs.SetNodeParameter(node, "initialCoordinates", ic)

@@ -217,3 +217,26 @@ def test_static_balance_measures_each_part_against_its_own_scale():
     assert not _static_balanced(r_load, off_residual, modal, axle, tol=1e-7)
     assert not _static_balanced(np.full(4, 0.1), balanced, modal, axle, tol=1e-7)
     assert _static_balanced(r_load, 1e-9 * modal, modal, axle, tol=1e-7)  # no residual models
+
+
+def test_bogies_start_pitched_on_unevenly_sunk_wheelsets():
+    """Two loaded wagons with one residual rail model for the bogies either side of their
+    coupling (``rail_residual_coupling = 'nearby'``): the neighbouring wagon's axle,
+    1.37 m away, sinks the inner axle of each of those bogies 0.47 mm deeper than the
+    outer one. The pre-load pitches each bogie onto its wheelsets, so the start stays at
+    the sleeper-passing level of the other wheels (measured 0.46 % of Q0 in the first
+    60 ms). With the bogies only raised by the mean, the unevenly loaded primary
+    springs started a 42 Hz pitch oscillation of 2.8 % of Q0."""
+    from railbridge.simulate import simulate
+
+    sc = _smooth_quick()
+    sc = dataclasses.replace(sc, train=("gondola_loaded", "gondola_loaded"),
+                             structure=dataclasses.replace(sc.structure, rail_residual_coupling="nearby"))
+
+    def short(model):
+        model.end_time = 0.06
+
+    res = simulate(sc, progress=False, on_model=short)
+    assert res.status == "ok"
+    dev = np.abs(res.channels["Q"] / res.static_load - 1)
+    assert dev.max() < 0.01, dev.max()
