@@ -28,8 +28,10 @@ Pipeline (:func:`simulate`):
    deflection of the rails under the train (Newton on wheelset heights, modal and
    residual coordinates under every wheel's actual force vector), started with the
    rates of the moving static state and each wheelset spinning at V over its rolling
-   radius in the deflected state; bogies and carbodies follow by the mean of their
-   supports, so the run starts in equilibrium (no start-up transient).
+   radius in the deflected state; bogies and carbodies are raised and pitched onto the
+   line through their supports' height changes
+   (:func:`railbridge.assembly.vehicle.shift_train_heights`), so the run starts in
+   equilibrium (no start-up transient).
 6. **Integration** with HHT-α (the study's Eq. 1) or generalized-α, every output sample
    recorded from the converged state; a run that diverges, lifts a wheel or derails
    stops with that status and keeps its partial results.
