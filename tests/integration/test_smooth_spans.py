@@ -37,18 +37,19 @@ def test_wheel_loads_on_the_spans_are_the_vehicles_response_to_the_span_deflecti
     yq = np.abs(res.channels["Y"] / res.channels["Q"])
     approach = x < -5.0
     spans = (x > 5.0) & (x < model.bridge_length - 5.0)
-    # the issue's bounds where the track does not move with the structure (measured 0.98 %)
+    # the issue's bounds where the track does not move with the structure (measured 0.97 %)
     assert dq[approach].max() < 0.01, dq[approach].max()
     assert yq[approach].max() < 0.02 and yq[spans].max() < 0.02  # measured 0.0125, 0.0121
-    assert dq[spans].max() > 0.02  # measured 3.2 %: the spans do move the vehicles
+    assert dq[spans].max() > 0.02  # measured 3.1 %: the spans do move the vehicles
     check = span_wheel_loads(model, res)
     coupled, independent = check.maxima()
     ratio = coupled / independent
     print("coupled / independent max |ΔQ/Q0| per axle on the spans:", np.round(ratio, 3))
     # The independent model leaves out the interaction (the load changes' own share of
     # the deflection), the Hertz flexibility, the truncated modes and the lateral
-    # dynamics, each a few per cent of the response. Measured: largest 0.0316 against
-    # 0.0304 (1.04), median ratio 1.04, every axle 0.91–1.19.
+    # dynamics, each a few per cent of the response. Measured: largest 0.0305 against
+    # 0.0304 (1.00), every axle 0.90–1.13 (with a residual rail model per bogie instead of
+    # the default nearby groups: 0.0316, 0.91–1.19).
     assert abs(np.nanmax(coupled) / np.nanmax(independent) - 1) < 0.1
     assert abs(np.nanmedian(ratio) - 1) < 0.1
     assert np.nanmin(ratio) > 0.8 and np.nanmax(ratio) < 1.25
