@@ -157,19 +157,16 @@ def _residual_axle_groups(scenario: Scenario, vehicles) -> list[list[int]] | Non
 
 def _residual_coupling_distance(scenario: Scenario, vehicles) -> float:
     """How far apart [m] the wheels sharing a residual rail model can be: the longest
-    group of axles (for ``"bogie"`` the longest bogie wheelbase), rounded up to 0.5 m with
-    0.1 m to spare (so that trains of similar bogies share a cached basis); 0 when every
-    wheel has its own."""
+    group of axles (per bogie: the longest wheelbase), rounded up to 0.5 m with 0.1 m to
+    spare (so that trains of similar bogies share a cached basis); 0 when every wheel
+    has its own."""
+    from railbridge.vehicles.layout import train_layout
+
     groups = _residual_axle_groups(scenario, vehicles)
     if groups is None:
         return 0.0
-    if scenario.structure.rail_residual_coupling == "bogie":
-        longest = max(v.geometry.wheelbase for v in vehicles)
-    else:
-        from railbridge.vehicles.layout import train_layout
-
-        s = np.array([w.s_from_front for w in train_layout(vehicles).wheelsets])
-        longest = max(s[g[-1]] - s[g[0]] for g in groups)
+    s = np.array([w.s_from_front for w in train_layout(vehicles).wheelsets])
+    longest = max(s[g[-1]] - s[g[0]] for g in groups)
     return 0.5 * math.ceil((longest + 0.1) / 0.5)
 
 
