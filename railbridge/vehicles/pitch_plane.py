@@ -12,7 +12,8 @@ carry no vertical force. Then
     ΔQ_w = m_w z̈_w − Σ (k δ + c δ̇)            (per wheelset, δ = spring extension)
 
 where ΔQ_w is the change of the axle's wheel–rail force (upward on the wheelset) from
-its static value. Integrated with Newmark's average-acceleration rule (β = ¼, γ = ½),
+its static value. Integrated with Newmark's average-acceleration rule (β = ¼, γ = ½;
+:func:`railbridge.structure.moving_load.newmark_modal` in the model's undamped modes),
 from rest in the static state.
 """
 
@@ -71,21 +72,19 @@ class PitchPlaneModel:
         v_w = np.gradient(zw, dt, axis=0)
         a_w = np.gradient(v_w, dt, axis=0)
         f = -(zw @ self.Kw.T + v_w @ self.Cw.T)
-        n = self.M.shape[0]
-        beta, gamma = 0.25, 0.5
-        a0, a1 = 1.0 / (beta * dt * dt), gamma / (beta * dt)
-        lu = np.linalg.inv(self.K + a0 * self.M + a1 * self.C)
-        x = np.zeros((n_t, n))
-        v = np.zeros((n_t, n))
-        a = np.zeros((n_t, n))
-        a[0] = np.linalg.solve(self.M, f[0])
-        for j in range(1, n_t):
-            rhs = (f[j] + self.M @ (a0 * x[j - 1] + v[j - 1] / (beta * dt) + (0.5 / beta - 1.0) * a[j - 1])
-                   + self.C @ (a1 * x[j - 1] + (gamma / beta - 1.0) * v[j - 1]
-                               + dt * (0.5 * gamma / beta - 1.0) * a[j - 1]))
-            x[j] = lu @ rhs
-            a[j] = a0 * (x[j] - x[j - 1]) - v[j - 1] / (beta * dt) - (0.5 / beta - 1.0) * a[j - 1]
-            v[j] = v[j - 1] + dt * ((1.0 - gamma) * a[j - 1] + gamma * a[j])
+        # Newmark's rule commutes with a constant change of coordinates: integrate in the
+        # undamped modes (Φᵀ M Φ = I, Φᵀ K Φ = Ω², damping Φᵀ C Φ in full) with the
+        # structure's modal integrator, then map back
+        import scipy.linalg as sla
+
+        from railbridge.structure.moving_load import newmark_modal
+
+        lam, phi = sla.eigh(self.K, self.M)
+        q, acc = newmark_modal(np.sqrt(lam), phi.T @ self.C @ phi, f @ phi, dt)
+        x, a = q @ phi.T, acc @ phi.T
+        # its velocities, v_j = v_j−1 + Δt (a_j−1 + a_j) / 2, from rest
+        v = np.zeros_like(a)
+        v[1:] = np.cumsum(0.5 * dt * (a[:-1] + a[1:]), axis=0)
         (qk, qc), (wk, wc) = self.Dq, self.Dw
         spring = x @ qk.T + zw @ wk.T + v @ qc.T + v_w @ wc.T
         return self.wheelset_mass * a_w - spring
