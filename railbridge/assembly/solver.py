@@ -54,6 +54,14 @@ class IntegratorSettings:
         function elements are differentiated numerically, so this is what keeps them cheap.
     output_period
         Sampling period of the stored sensors [s].
+    reuse_sparse_pattern
+        Let Eigen's sparse LU keep its fill-reducing ordering between factorisations of
+        the Newton matrix while the number of its non-zeros stays the same (Exudyn's
+        ``linearSolver.reuseAnalyzedPattern``; Exudyn analyses again when the count changes
+        or the factorisation fails). The Jacobian only steers Newton, the converged step
+        is the residual's, so this changes speed, not results: on the reference crossing's
+        first 0.5 s the wheel loads were bitwise equal with and without it, and the
+        integration took 0.87–0.91 of the time (``benchmarks/crossing.py``).
     """
 
     method: Method = "hht"
@@ -66,6 +74,7 @@ class IntegratorSettings:
     modified_newton: bool = True
     output_period: float = 1e-3
     max_newton_iterations: int = 25
+    reuse_sparse_pattern: bool = True
 
     def __post_init__(self) -> None:
         if self.method not in ("hht", "generalized_alpha"):
@@ -123,6 +132,7 @@ def simulation_settings(settings: IntegratorSettings) -> exu.SimulationSettings:
     s.show.computationTime = False
     s.show.statistics = False
     s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+    s.linearSolver.reuseAnalyzedPattern = settings.reuse_sparse_pattern
     return s
 
 

@@ -898,6 +898,8 @@ class WheelRailElement:
         self._M_triplets = np.zeros((self._block_rows.size, 3))
         self._M_triplets[:, 0] = self._block_rows
         self._M_triplets[:, 1] = self._block_cols
+        self._mass_flat = np.ravel_multi_index(
+            (self._block_g, np.ones_like(self._block_g), self._block_a, self._block_b), self._evaluated.shape)
         nm = max(self.n_modes, 1)
         n = self.n_coordinates
         self._K = np.zeros((n, n))
@@ -1003,9 +1005,13 @@ class WheelRailElement:
         """The ``massMatrixUserFunction`` of the residual oscillators' mass object: the
         block-diagonal M_r(x) of :meth:`residual_mass`, as sparse triplets."""
         n, triplets = self.n_residual, self._M_triplets
+        values = triplets[:, 2]  # a view: np.take writes the entries in place
 
         def uf(mbs, t, itemNumber, q, q_t):  # noqa: ARG001 - Exudyn's signature
-            triplets[:, 2] = self._residual_block_values(1)
+            if self.evaluations:  # the last evaluation's M_ξ blocks, by flat index (fancy indexing took 2.5×)
+                np.take(self._evaluated.reshape(-1), self._mass_flat, out=values)
+            else:
+                values[:] = self._residual_block_values(1)
             mc = exu.MatrixContainer()
             mc.SetWithSparseMatrixCSR(n, n, triplets)
             return mc

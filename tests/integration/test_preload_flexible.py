@@ -240,3 +240,24 @@ def test_bogies_start_pitched_on_unevenly_sunk_wheelsets():
     assert res.status == "ok"
     dev = np.abs(res.channels["Q"] / res.static_load - 1)
     assert dev.max() < 0.01, dev.max()
+
+
+def test_reusing_the_sparse_lu_ordering_leaves_the_run_unchanged():
+    """``IntegratorSettings.reuse_sparse_pattern`` (the default) only keeps Eigen's LU
+    ordering between factorisations: the coupled run's states are those without it. The
+    quick model on class-4 track for 0.1 s (modal, residual and wheelset coordinates all
+    in the Newton matrix; several Jacobian updates)."""
+    from railbridge.assembly.solver import IntegratorSettings, integrate
+    from railbridge.simulate import build
+
+    sc = quick_variant(load_scenario(scenarios_dir() / "default.toml"))
+    states = []
+    for reuse in (False, True):
+        m = build(sc)
+        status = integrate(m.mbs, IntegratorSettings(time_step=sc.solver.time_step, end_time=0.1,
+                                                     reuse_sparse_pattern=reuse))
+        assert status.ok, status
+        assert status.jacobian_updates >= 2  # a factorisation that reuses the first one's ordering
+        states.append(np.asarray(m.mbs.systemData.GetODE2Coordinates()))
+    scale = np.abs(states[0]).max()
+    assert np.abs(states[1] - states[0]).max() < 1e-9 * scale
