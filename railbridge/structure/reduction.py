@@ -640,6 +640,29 @@ def basis_from_model(
     )
 
 
+TRACK_LATERAL_DECK_SHARE = 0.1  # deck lateral < 10 % of the rails' and of the deck's largest (median 1 % above 10 Hz)
+
+
+def track_lateral_modes(rail_table: np.ndarray, midspan_table: np.ndarray) -> np.ndarray:
+    """Which modes are the track's own lateral modes: they move the rails more laterally
+    than vertically, and the deck axis at every midspan laterally by less than
+    :data:`TRACK_LATERAL_DECK_SHARE` of the rails' largest lateral displacement (the rails
+    move on their pads and the sleepers in the ballast, the deck stays) and of the deck's
+    largest lateral displacement in any of the modes (mass-normalised modes; this keeps
+    the track modes that mix with a lateral deck mode near its frequency).
+
+    ``rail_table`` (n_lines, n_x, ≥3, n_modes) and ``midspan_table`` (n_spans, ≥2,
+    n_modes), in the layout of :attr:`ModalBasis.shape` and :attr:`ModalBasis.midspan`.
+    On the study's viaduct 437 of the 701 modes up to 30 Hz are such modes above 10 Hz,
+    spread over the whole track, most overdamped by the ballast's dampers
+    (``benchmarks/modal_content.py``).
+    """
+    lateral = np.abs(rail_table[:, :, 1, :]).max(axis=(0, 1))
+    vertical = np.abs(rail_table[:, :, 2, :]).max(axis=(0, 1))
+    deck = np.abs(midspan_table[:, 1, :]).max(axis=0)
+    return (lateral > vertical) & (deck < TRACK_LATERAL_DECK_SHARE * np.minimum(lateral, deck.max()))
+
+
 def modal_basis(
     bridge,
     track,

@@ -20,7 +20,7 @@ import scipy.sparse.linalg as sla
 from railbridge.config import load
 from railbridge.paths import models_dir, resolve_data_file
 from railbridge.structure.model import build_model
-from railbridge.structure.reduction import basis_from_model, rail_load_vector
+from railbridge.structure.reduction import basis_from_model, rail_load_vector, track_lateral_modes
 
 
 @pytest.fixture(scope="module")
@@ -204,3 +204,23 @@ def test_shared_residual_gives_the_vertical_cross_receptance_at_its_shift(piece_
     alone = abs(H_modes[1, 3] - H_fe[1, 3]) / abs(H_fe[1, 3])
     assert cross < 0.01
     assert alone > 0.5
+
+
+
+def test_track_lateral_modes_are_those_moving_the_rails_not_the_deck(piece):
+    """On the piece 27 of the 36 modes up to 30 Hz move the rails laterally with the deck
+    axis less than 10 % as much (10.1–29 Hz). None of them bends the deck vertically
+    (deck u_z ≥ 1 % of the largest), and every mode moving the deck laterally by 10 % of
+    the most any mode does is left out of them (7.8, 10.9, 11.1 and 16.6 Hz; at 11.1 Hz
+    the rails move 33 times as much as the deck, a track mode mixed with the deck's at
+    10.9 Hz)."""
+    _, basis = piece
+    track = track_lateral_modes(basis.shape, basis.midspan)
+    assert track.sum() == 27 and basis.n_modes == 36
+    assert np.all(basis.frequencies_Hz[track] > 10.0)
+    deck_z = np.abs(basis.midspan[:, 2, :]).max(axis=0)
+    assert not np.any(track & (deck_z >= 0.01 * deck_z.max()))
+    deck_y = np.abs(basis.midspan[:, 1, :]).max(axis=0)
+    lateral_deck = deck_y >= 0.1 * deck_y.max()
+    np.testing.assert_allclose(basis.frequencies_Hz[lateral_deck], [7.75, 10.92, 11.11, 16.61], atol=0.01)
+    assert not np.any(track & lateral_deck)
