@@ -62,8 +62,8 @@ def main() -> None:
     p.add_argument("--rail-residual-shifts", nargs="*", type=float, default=None,
                    help="structure.rail_residual_shifts_hz [Hz] (default: the scenario's; none given: "
                         "one oscillator per wheel)")
-    p.add_argument("--full-modal-damping", action="store_true",
-                   help="structure.full_modal_damping = true (the full projected damping matrix)")
+    p.add_argument("--diagonal-modal-damping", action="store_true",
+                   help="structure.full_modal_damping = false (the diagonal of the projected damping matrix)")
     p.add_argument("--rail-residual-coupling", choices=("wheel", "bogie", "nearby"), default=None,
                    help="structure.rail_residual_coupling (default: the scenario's)")
     p.add_argument("--cutoff", type=float, default=None,
@@ -78,8 +78,8 @@ def main() -> None:
         base = dataclasses.replace(base, solver=dataclasses.replace(base.solver, time_step=args.time_step * 1e-3))
     if args.no_rail_residual:
         base = dataclasses.replace(base, structure=dataclasses.replace(base.structure, rail_residual=False))
-    if args.full_modal_damping:
-        base = dataclasses.replace(base, structure=dataclasses.replace(base.structure, full_modal_damping=True))
+    if args.diagonal_modal_damping:
+        base = dataclasses.replace(base, structure=dataclasses.replace(base.structure, full_modal_damping=False))
     if args.rail_residual_shifts is not None:
         base = dataclasses.replace(base, structure=dataclasses.replace(
             base.structure, rail_residual_shifts=tuple(args.rail_residual_shifts)))

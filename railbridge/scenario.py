@@ -88,7 +88,10 @@ class StructureSpec:
         "the plain track is vertically rigid to the wheels; railbridge.structure.reduction)", default=True)
     full_modal_damping: bool = param(
         "the structure's full modal damping matrix 2ζω + Φᵀ C Φ (the pad and ballast dampers couple the track "
-        "modes) instead of its diagonal", default=False)
+        "modes, most of them overdamped) instead of its diagonal: on the quick default crossing the diagonal "
+        "gives the deck's lateral acceleration 32 % lower (0.239 against 0.351 m/s²), the wheel, carbody and "
+        "vertical deck maxima within 0.6 %, and runs 1.10× faster (1.10-1.16× on the full viaduct)",
+        default=True)
     rail_residual_shifts: tuple[float, ...] = param(
         "shift frequencies of the residual rail model's harmonic Ritz vectors: each adds four coordinates per "
         "wheel and makes the model's rail receptance exact at that frequency too (80 Hz: the middle of the "

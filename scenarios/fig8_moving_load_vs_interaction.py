@@ -29,7 +29,8 @@ vsi = simulate(scenario, progress=None, on_model=models.append)
 positions, loads = axle_loads(list(STUDY_TRAIN))
 x_front0 = float(vsi.channels["train_position"][0] + positions[0])
 ml = moving_load_response(models[0].basis, positions, loads, scenario.speed, x_front0=x_front0,
-                          x_end=models[0].bridge_length + scenario.structure.margin_after_bridge)
+                          x_end=models[0].bridge_length + scenario.structure.margin_after_bridge,
+                          full_damping=scenario.structure.full_modal_damping)
 uz_vsi = np.max(np.abs(vsi.channels["midspan_disp"][:, :, 0]), axis=0)
 uz_ml = np.max(np.abs(ml.uz), axis=0)
 diff = uz_vsi / uz_ml - 1

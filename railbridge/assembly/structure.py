@@ -63,6 +63,31 @@ def _no_user_force_jacobian(n: int) -> Callable:
     return uf
 
 
+def _coupled_damping_user_functions(D_off: np.ndarray) -> tuple[Callable, Callable]:
+    """The off-diagonal part of a full modal damping matrix as the object's user force
+    −D_off q̇ and its Jacobian: dense products (BLAS) instead of Exudyn's sparse ones.
+    With all n² entries in the object's damping matrix, Exudyn's sparse product and
+    its Jacobian took the reference crossing 1.67× the time of the diagonal damping
+    (701 modes, session 8); the Jacobian returns the user force's share,
+    −f_v ∂Q/∂q̇ = f_v D_off, and Exudyn keeps adding M, the diagonal D and K itself."""
+    D_off = np.ascontiguousarray(D_off)
+    n = D_off.shape[0]
+    rows, cols = np.nonzero(D_off)
+    values = D_off[rows, cols]
+    triplets = np.column_stack([rows, cols, values]).astype(float)  # the object's matrices are sparse: same format
+
+    def force(mbs, t, itemNumber, q, q_t):  # noqa: ARG001 - Exudyn signature
+        return -(D_off @ np.asarray(q_t))
+
+    def jacobian(mbs, t, itemNumber, q, q_t, fODE2, fODE2_t):  # noqa: ARG001 - Exudyn signature
+        triplets[:, 2] = fODE2_t * values
+        mc = exu.MatrixContainer()
+        mc.SetWithSparseMatrixCSR(n, n, triplets)
+        return mc
+
+    return force, jacobian
+
+
 def build_modal_structure(
     mbs: exu.MainSystem,
     basis: ModalBasis,
@@ -82,7 +107,8 @@ def build_modal_structure(
         The modal basis (mass-normalised modes).
     full_damping
         Use the full modal damping matrix of the basis (projected pad/ballast dampers)
-        instead of its diagonal.
+        instead of its diagonal: the diagonal in the object's damping matrix, the rest
+        as its user force (then no ``force_user_function``).
     initial_q, initial_q_t
         Initial modal coordinates and velocities (default zero).
     force_user_function
@@ -97,10 +123,16 @@ def build_modal_structure(
     v0 = np.zeros(n) if initial_q_t is None else np.asarray(initial_q_t, float)
     if q0.shape != (n,) or v0.shape != (n,):
         raise ValueError(f"initial_q and initial_q_t must have {n} values")
+    off = None
     if full_damping and basis.damping_matrix is not None:
+        off = basis.damping_matrix - np.diag(basis.damping_matrix.diagonal())
+        off = off if np.any(off) else None
+    coupled = off is not None
+    if coupled:
         D = sp.csr_matrix(basis.damping_matrix)
+        D_diag = sp.diags(basis.damping_matrix.diagonal()).tocsr()
     else:
-        D = sp.diags(2 * basis.damping_ratio * omega).tocsr()
+        D = D_diag = sp.diags(2 * basis.damping_ratio * omega).tocsr()
     node = mbs.AddNode(
         NodeGenericODE2(
             referenceCoordinates=[0.0] * n,
@@ -110,7 +142,11 @@ def build_modal_structure(
         )
     )
     kwargs = {}
-    if force_user_function is not None:
+    if coupled:
+        if force_user_function is not None:
+            raise ValueError("full_damping takes the object's user force; apply other forces with their own item")
+        kwargs["forceUserFunction"], kwargs["jacobianUserFunction"] = _coupled_damping_user_functions(off)
+    elif force_user_function is not None:
         kwargs["forceUserFunction"] = force_user_function
     else:
         # Exudyn adds M, D and K to the Newton matrix analytically once a Jacobian user
@@ -123,7 +159,7 @@ def build_modal_structure(
             nodeNumbers=[node],
             massMatrix=_container(sp.identity(n, format="csr")),
             stiffnessMatrix=_container(sp.diags(omega**2).tocsr()),
-            dampingMatrix=_container(D),
+            dampingMatrix=_container(D_diag),
             visualization={
                 "show": False,
                 "color": [-1.0, -1.0, -1.0, -1.0],

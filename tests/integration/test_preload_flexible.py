@@ -52,7 +52,7 @@ def test_static_state_balances_modal_equations_and_wheel_loads():
     assert np.abs(full - Q).max() < 2e-3 * el.wheels[:, 2].max()
     b = m.basis
     # the moving static state: Ω² q + D q̇ = Q_modal, so every modal acceleration is zero at t = 0
-    modal = b.omega**2 * q[nb:nr] + 2 * b.damping_ratio * b.omega * q_t[nb:nr] - Q[nb:nr]
+    modal = b.omega**2 * q[nb:nr] + m.structure.damping @ q_t[nb:nr] - Q[nb:nr]
     assert np.abs(modal).max() < 1e-5 * np.abs(Q[nb:nr]).max()
     assert np.abs(q_t[nb:nr]).max() > 0  # the deflection bowls travel with the wheels
     # the residual rail oscillators balance too (the element holds their springs and

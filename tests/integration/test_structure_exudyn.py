@@ -85,9 +85,10 @@ def test_moving_load_matches_numpy_modal_solution(basis):
 
 def test_full_modal_damping_matches_numpy_newmark(basis):
     """A full (coupled) modal damping matrix, as the pad and ballast dampers give the
-    track modes (``structure.full_modal_damping``): Exudyn's object with its damping
-    added analytically (the structure's Jacobian user function) against the numpy
-    Newmark solution with the same full matrix."""
+    track modes (``structure.full_modal_damping``): Exudyn's object with the diagonal
+    in its damping matrix and the rest as its user force with that force's Jacobian
+    (``assembly.structure``) against the numpy Newmark solution with the same full
+    matrix."""
     import dataclasses
 
     n = basis.n_modes
