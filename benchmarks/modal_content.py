@@ -44,13 +44,13 @@ def main() -> None:
     top = max(lat.max(), vert.max())
     track = track_lateral_modes(b.shape, b.midspan)
     z = b.damping_ratio
+    moves = np.maximum(lat, vert) >= 0.01 * top
     print(f"modal basis: {b.n_modes} modes <= {f.max():.1f} Hz; rails tabulated over x = {x[0]:.0f} … {x[-1]:.0f} m; "
           f"window {length:.0f} m (first to last axle) = {length / (x[-1] - x[0]):.2f} of the tabulated track")
     for lo, hi in zip(args.bands[:-1], args.bands[1:], strict=True):
         k = (f >= lo) & (f < hi)
         if not k.any():
             continue
-        moves = np.maximum(lat, vert) >= 0.01 * top
         lateral = int(np.sum(k & moves & (lat > vert)))
         vertical = int(np.sum(k & moves & (lat <= vert)))
         print(f"{lo:5.1f}–{hi:5.1f} Hz: {k.sum():4d} modes: {lateral:4d} lateral, {vertical:4d} vertical at the rails, "

@@ -123,12 +123,11 @@ def build_modal_structure(
     v0 = np.zeros(n) if initial_q_t is None else np.asarray(initial_q_t, float)
     if q0.shape != (n,) or v0.shape != (n,):
         raise ValueError(f"initial_q and initial_q_t must have {n} values")
-    off = None
+    off = None  # the coupling part of a full damping matrix, if it has one
     if full_damping and basis.damping_matrix is not None:
         off = basis.damping_matrix - np.diag(basis.damping_matrix.diagonal())
         off = off if np.any(off) else None
-    coupled = off is not None
-    if coupled:
+    if off is not None:
         D = sp.csr_matrix(basis.damping_matrix)
         D_diag = sp.diags(basis.damping_matrix.diagonal()).tocsr()
     else:
@@ -142,7 +141,7 @@ def build_modal_structure(
         )
     )
     kwargs = {}
-    if coupled:
+    if off is not None:
         if force_user_function is not None:
             raise ValueError("full_damping takes the object's user force; apply other forces with their own item")
         kwargs["forceUserFunction"], kwargs["jacobianUserFunction"] = _coupled_damping_user_functions(off)

@@ -892,14 +892,16 @@ class WheelRailElement:
             gb.append(b.ravel())
             rows.append(first + a.ravel())
             cols.append(first + b.ravel())
-        self._block_g, self._block_a, self._block_b = (np.concatenate(v) for v in (gi, ga, gb))
+        g, a, b = (np.concatenate(v) for v in (gi, ga, gb))
+        # their entries' flat index in _osc / _evaluated, per matrix j (0 K, 1 M, 2 C):
+        # np.take on a flat index (fancy indexing took 2.5× as long in the mass callback)
+        self._block_flat = np.stack([np.ravel_multi_index((g, np.full_like(g, j), a, b), self._osc.shape)
+                                     for j in range(3)])
         self._block_rows, self._block_cols = np.concatenate(rows), np.concatenate(cols)
         # the same blocks as (row, column, value) triplets for Exudyn's mass callback
         self._M_triplets = np.zeros((self._block_rows.size, 3))
         self._M_triplets[:, 0] = self._block_rows
         self._M_triplets[:, 1] = self._block_cols
-        self._mass_flat = np.ravel_multi_index(
-            (self._block_g, np.ones_like(self._block_g), self._block_a, self._block_b), self._evaluated.shape)
         nm = max(self.n_modes, 1)
         n = self.n_coordinates
         self._K = np.zeros((n, n))
@@ -965,10 +967,12 @@ class WheelRailElement:
         self._residual_matrices(self._rail_x, self._rail_res, self._pairs, self._groups, x, self._osc)
         return self._osc
 
-    def _residual_block_values(self, j: int, px: np.ndarray | None = None) -> np.ndarray:
+    def _residual_block_values(self, j: int, px: np.ndarray | None = None,
+                               out: np.ndarray | None = None) -> np.ndarray:
         """The entries of matrix j (0 K, 1 M, 2 C) of every group's block, in the order of
-        ``_block_rows`` / ``_block_cols``."""
-        return self.residual_matrices(px)[self._block_g, j, self._block_a, self._block_b]
+        ``_block_rows`` / ``_block_cols`` (into ``out`` if given)."""
+        mats = self.residual_matrices(px)  # _osc or _evaluated: contiguous, so the flat view is free
+        return np.take(mats.reshape(-1), self._block_flat[j], out=out)
 
     def residual_mass(self, px: np.ndarray | None = None) -> np.ndarray:
         """The residual rail models' mass matrix (n_residual, n_residual) [kg], block
@@ -1005,13 +1009,10 @@ class WheelRailElement:
         """The ``massMatrixUserFunction`` of the residual oscillators' mass object: the
         block-diagonal M_r(x) of :meth:`residual_mass`, as sparse triplets."""
         n, triplets = self.n_residual, self._M_triplets
-        values = triplets[:, 2]  # a view: np.take writes the entries in place
+        values = triplets[:, 2]  # a view: the entries are written in place
 
         def uf(mbs, t, itemNumber, q, q_t):  # noqa: ARG001 - Exudyn's signature
-            if self.evaluations:  # the last evaluation's M_ξ blocks, by flat index (fancy indexing took 2.5×)
-                np.take(self._evaluated.reshape(-1), self._mass_flat, out=values)
-            else:
-                values[:] = self._residual_block_values(1)
+            self._residual_block_values(1, out=values)
             mc = exu.MatrixContainer()
             mc.SetWithSparseMatrixCSR(n, n, triplets)
             return mc

@@ -206,7 +206,6 @@ def test_shared_residual_gives_the_vertical_cross_receptance_at_its_shift(piece_
     assert alone > 0.5
 
 
-
 def test_track_lateral_modes_are_those_moving_the_rails_not_the_deck(piece):
     """On the piece 27 of the 36 modes up to 30 Hz move the rails laterally with the deck
     axis less than 10 % as much (10.1–29 Hz). None of them bends the deck vertically
