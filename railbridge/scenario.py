@@ -113,6 +113,12 @@ class StructureSpec:
         "with rail_residual_coupling = 'nearby': the longest group of axles sharing a residual rail model "
         "(5.5 m: two wagon bogies either side of a coupling, 5.03 m, but not a locomotive's Co bogie with the "
         "wagon behind it, 8.4 m)", unit="m", gt=0.0, le=20.0, default=5.5, key="rail_residual_group_extent_m")
+    rail_residual_hold: float = param(
+        "the residual rail models' matrices (functions of the wheel positions, most of the wheel-rail element's "
+        "cost) are kept while no wheelset has moved more than this from where they were built: within a time "
+        "step's Newton iterations the wheels move by the Newton corrections only, from one step to the next by "
+        "speed x step (11 mm at 80 km/h and 0.5 ms); 0: rebuilt at every evaluation "
+        "(WheelRailElement.residual_hold)", unit="m", file_unit="mm", ge=0.0, le=1e-3, default=1e-6)
     start_before_bridge: float = param("train front ahead of the bridge start at t = 0", unit="m", ge=10.0,
                                        default=10.0, key="start_before_bridge_m")
     irregularity_ramp: float = param(

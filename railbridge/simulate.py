@@ -324,7 +324,8 @@ def build(scenario: Scenario) -> Model:
                                rail_residual=basis.rail_residual if use_residual else None,
                                residual_groups=_residual_groups(scenario, ws_handles, vehicles) if use_residual
                                else None,
-                               rail_residual_pairs=basis.rail_residual_pairs if use_residual else None)
+                               rail_residual_pairs=basis.rail_residual_pairs if use_residual else None,
+                               residual_hold=scenario.structure.rail_residual_hold)
     residual_node = None
     if element.n_residual:
         residual_node = int(mbs.AddNode(NodeGenericODE2(referenceCoordinates=[0.0] * element.n_residual,

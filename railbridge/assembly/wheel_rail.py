@@ -340,13 +340,15 @@ def _build_element_kernel():
             group_residual(rail_x, rail_res, pairs, w0, w1, px[w0:w1], out[gi])
 
     @njit
-    def residual_forces(q, q_t, nr, n_r, rail_x, rail_res, pairs, groups, px, mats, Q):
-        """Q[ξ rows] −= K_ξ ξ + C_ξ ξ̇, group by group; each group's K_ξ, M_ξ, C_ξ at px
-        are left in mats (n_groups, 3, s_max, s_max), as ``residual_matrices`` gives them."""
+    def residual_forces(q, q_t, nr, n_r, rail_x, rail_res, pairs, groups, px, mats, Q, recompute):
+        """Q[ξ rows] −= K_ξ ξ + C_ξ ξ̇, group by group; with ``recompute`` each group's
+        K_ξ, M_ξ, C_ξ at px are first left in mats (n_groups, 3, s_max, s_max), as
+        ``residual_matrices`` gives them; otherwise mats' matrices are used as they are."""
         for gi in range(groups.size - 1):
             w0, w1 = groups[gi], groups[gi + 1]
             G = mats[gi]
-            group_residual(rail_x, rail_res, pairs, w0, w1, px[w0:w1], G)
+            if recompute:
+                group_residual(rail_x, rail_res, pairs, w0, w1, px[w0:w1], G)
             base = nr + n_r * w0
             size = n_r * (w1 - w0)
             for a in range(size):
@@ -516,7 +518,7 @@ def _build_element_kernel():
     def element(q, q_t, ref, e_w, e_r, r0, tid_ws, h_r, roll_on, n_modes, rail_x, rail_shape, res_on, rail_res,
                 pairs, groups, irr_x0, irr_dx, irr, irr_slope,
                 data, u0, du, phi0, dphi, r0s, G, mu, law, damping, v_min, nfs, lr, X, Y, Pp, vals,
-                given, mode, state, side, tid, pts, whl, rail, rows, mats, Q):
+                given, mode, state, side, tid, pts, whl, rail, rows, mats, Q, recompute):
         n_ws = ref.shape[0]
         nb = 6 * n_ws
         nr = nb + n_modes
@@ -559,7 +561,7 @@ def _build_element_kernel():
                         rows[iw, c] = out[c]
                     modal_force(rows[iw], 6, n_modes, rail_shape, k, e, xi, h, out[6], out[7], out[8], out[9])
         if res_on:  # the residual models' springs and dampers, group by group, at the wheels' x
-            residual_forces(q, q_t, nr, n_r, rail_x, rail_res, pairs, groups, rail[:, 3], mats, Q)
+            residual_forces(q, q_t, nr, n_r, rail_x, rail_res, pairs, groups, rail[:, 3], mats, Q, recompute)
 
     @njit
     def jacobian(q, q_t, ref, e_w, e_r, r0, tid_ws, h_r, roll_on, n_modes, rail_x, rail_shape, res_on, rail_res,
@@ -789,6 +791,13 @@ class WheelRailElement:
         ``rail_residual_pairs``), so the truncated modes' coupling between those wheels
         (neighbouring axle, other rail) is kept. Default: every wheel alone, whose
         model leaves that coupling out.
+    residual_hold
+        The residual models' matrices depend on the wheels' positions along the track
+        and cost most of an evaluation to build (inverses of each group's Gram
+        matrices). With ``residual_hold`` = h > 0 [m] :meth:`evaluate` keeps them while
+        no wheelset has moved more than h from where they were last computed; within a
+        time step's Newton iterations the wheels move by the Newton corrections only.
+        0 (default): rebuilt at every evaluation.
 
     Imposed normal forces (the hook of :mod:`railbridge.assembly.constraint_contact`):
     ``normal_mode`` −1 (default) makes every contact slot Hertzian; a value of
@@ -815,6 +824,7 @@ class WheelRailElement:
     rail_residual: np.ndarray | None = None
     residual_groups: np.ndarray | None = None
     rail_residual_pairs: np.ndarray | None = None
+    residual_hold: float = 0.0
     evaluations: int = 0
 
     def __post_init__(self) -> None:
@@ -882,6 +892,10 @@ class WheelRailElement:
         sizes = n_r * np.diff(self._groups)
         self._osc = np.zeros((sizes.size, 3, sizes.max(), sizes.max()))
         self._evaluated = np.zeros_like(self._osc)  # the same, as the last evaluation computed them
+        if not self.residual_hold >= 0.0:
+            raise ValueError(f"residual_hold must be a distance >= 0 [m], got {self.residual_hold}")
+        self._held_x = np.full(n_ws, np.nan)  # wheelset x where _evaluated was computed (NaN: never)
+        self.residual_recomputations = 0
         self._M_res = np.zeros((self.n_residual, self.n_residual))
         # each group's s × s block on the diagonal: its rows, columns and place in _osc
         gi, ga, gb, rows, cols = [], [], [], [], []
@@ -925,11 +939,27 @@ class WheelRailElement:
         (and ``wheel_rows`` when ``per_wheel``). ``normal_mode`` overrides the attribute
         for this call."""
         given, mode = self._normal_input(normal_mode)
-        self._element(np.asarray(q, float), np.asarray(q_t, float), *self._args, given, mode,
+        q = np.asarray(q, float)
+        recompute = self._residual_outdated(q)
+        self._element(q, np.asarray(q_t, float), *self._args, given, mode,
                       self.state, self.side, self.tid, self.points, self.wheels, self.rail_state,
-                      self.wheel_rows if self.per_wheel else self._no_rows, self._evaluated, self.Q)
+                      self.wheel_rows if self.per_wheel else self._no_rows, self._evaluated, self.Q, recompute)
         self.evaluations += 1
         return self.Q
+
+    def _residual_outdated(self, q: np.ndarray) -> bool:
+        """Whether the residual models' matrices must be rebuilt for coordinates ``q``
+        (``residual_hold``); if so, the wheelsets' x are noted as where they are built."""
+        if not self.n_residual:
+            return False
+        n_ws = self.ref.shape[0]
+        x = self.ref[:, 0] + q[0:6 * n_ws:6]
+        held = self._held_x
+        if self.residual_hold > 0.0 and np.max(np.abs(x - held)) <= self.residual_hold:  # NaN: False
+            return False
+        held[:] = x
+        self.residual_recomputations += 1
+        return True
 
     def jacobian(self, q: np.ndarray, q_t: np.ndarray,
                  normal_mode: int | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -959,7 +989,8 @@ class WheelRailElement:
         """(n_groups, 3, s, s): K_ξ [N/m], M_ξ [kg] and C_ξ [N s/m] of every residual
         group's rail model (s = n_r × the largest group's wheels; a smaller group fills
         the leading block) at wheel positions ``px`` (n_wheels,) [m]; default: the
-        positions of the last evaluation. Every wheel alone: (n_wheels, 3, n_r, n_r).
+        positions of the last evaluation (with ``residual_hold``: where it last built
+        them). Every wheel alone: (n_wheels, 3, n_r, n_r).
         A work array, overwritten by the next call."""
         if px is None and self.evaluations and self.n_residual:
             return self._evaluated  # the kernel left them there, at the last evaluation's positions
@@ -1010,12 +1041,18 @@ class WheelRailElement:
         block-diagonal M_r(x) of :meth:`residual_mass`, as sparse triplets."""
         n, triplets = self.n_residual, self._M_triplets
         values = triplets[:, 2]  # a view: the entries are written in place
+        built: dict[str, Any] = {"at": None, "matrix": None}
 
         def uf(mbs, t, itemNumber, q, q_t):  # noqa: ARG001 - Exudyn's signature
-            self._residual_block_values(1, out=values)
-            mc = exu.MatrixContainer()
-            mc.SetWithSparseMatrixCSR(n, n, triplets)
-            return mc
+            # the matrices change only where the last evaluation rebuilt them: between
+            # rebuilds (residual_hold) the same container serves again
+            at = self.residual_recomputations if self.evaluations else None
+            if at is None or at != built["at"]:
+                self._residual_block_values(1, out=values)
+                mc = exu.MatrixContainer()
+                mc.SetWithSparseMatrixCSR(n, n, triplets)
+                built.update(at=at, matrix=mc)
+            return built["matrix"]
 
         return uf
 

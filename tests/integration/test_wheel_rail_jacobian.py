@@ -28,7 +28,10 @@ def quick_model(request):
     from railbridge.simulate import build
 
     sc = quick_variant(load_scenario(scenarios_dir() / "default.toml"))
-    sc = dataclasses.replace(sc, structure=dataclasses.replace(sc.structure, rail_residual_coupling=request.param))
+    # rail_residual_hold = 0: the residual rebuilds the residual models' matrices at every
+    # evaluation, so the central differences see their dependence on the wheels' x
+    sc = dataclasses.replace(sc, structure=dataclasses.replace(sc.structure, rail_residual_coupling=request.param,
+                                                               rail_residual_hold=0.0))
     if request.param == "nearby":
         sc = dataclasses.replace(sc, train=("gondola_loaded", "gondola_loaded"))
     model = build(sc)
