@@ -3,6 +3,10 @@ element's share, peak memory, and how cost grows with vehicles and spans.
 
     python benchmarks/crossing.py                 # full reference crossing + 3 s scaling runs
     python benchmarks/crossing.py --end-time 3    # only the first 3 s of the reference too
+    python benchmarks/crossing.py --breakdown 2 --no-scaling --end-time 2
+        # also: where the time of the reference's first 2 s goes (each Python user
+        # function Exudyn calls, the recorder, and the rest: Exudyn's own work), and the
+        # same train on rigid track (bridge = "none"), the floor without the structure
 
 Reference: 2 locomotives + 5 loaded wagons over the full viaduct with its approaches at
 80 km/h, study spectrum class 3. Structure modes are cached on disk; the first run of a
@@ -18,6 +22,7 @@ from railbridge.cli import single_threaded_blas
 single_threaded_blas()  # one core (before numpy loads)
 
 import argparse  # noqa: E402
+import collections  # noqa: E402
 import resource  # noqa: E402
 import time  # noqa: E402
 
@@ -28,9 +33,11 @@ from railbridge.scenario import STUDY_TRAIN, Scenario  # noqa: E402
 from railbridge.simulate import simulate  # noqa: E402
 
 
-def scenario(train, spans=None, shifts=None, coupling=None):
+def scenario(train, spans=None, shifts=None, coupling=None, rigid=False):
     table = {"name": "bench", "train": list(train), "speed_kmh": 80,
              "irregularity": {"spectrum": "study", "class": 3, "seed": 1}, "structure": {}}
+    if rigid:
+        table["bridge"] = "none"
     if spans:
         table["structure"]["spans"] = spans
     if shifts is not None:
@@ -41,16 +48,86 @@ def scenario(train, spans=None, shifts=None, coupling=None):
     return sc
 
 
-def run(sc, end_time):
+class Breakdown:
+    """Wall time inside every Python user function of an assembled model and inside the
+    recorder: each one registered with Exudyn is wrapped by a timer (``ModifyObject``;
+    a call made inside another timed one counts to the outer); what remains of the
+    integration is Exudyn's own work (assembly, Newton, the sparse LU, bodies and
+    connectors)."""
+
+    def __init__(self):
+        self.spent = collections.Counter()
+        self.calls = collections.Counter()
+        self._active = None
+
+    def timed(self, label, f):
+        def wrapper(*args):
+            if self._active is not None:
+                return f(*args)
+            self._active = label
+            t0 = time.perf_counter()
+            try:
+                return f(*args)
+            finally:
+                self.spent[label] += time.perf_counter() - t0
+                self.calls[label] += 1
+                self._active = None
+
+        return wrapper
+
+    def instrument(self, model):
+        import railbridge.simulate as sim
+
+        mbs = model.mbs
+        for i in range(mbs.systemData.NumberOfObjects()):
+            item = mbs.GetObject(i)
+            wrapped = {}
+            for key, value in item.items():
+                if key.endswith("UserFunction") and isinstance(value, dict) and value.get("type") == "Python":
+                    owner = value["function"].__qualname__.split(".<locals>")[0]
+                    wrapped[key] = self.timed(f"{item['objectType']}.{key} ({owner})", value["function"])
+            if wrapped:
+                mbs.ModifyObject(i, wrapped)
+        mbs.Assemble()
+        recorder = sim._Recorder.__call__
+        if not getattr(recorder, "timed", False):
+            def call(rec, mbs_, t, _f=recorder):
+                return self.timed("recorder (output sampling, fault checks)", _f)(rec, mbs_, t)
+
+            call.timed = True
+            sim._Recorder.__call__ = call
+            self._restore = (sim._Recorder, recorder)
+
+    def restore(self):
+        if hasattr(self, "_restore"):
+            cls, f = self._restore
+            cls.__call__ = f
+
+    def print(self, integration, steps):
+        for label, t in self.spent.most_common():
+            print(f"    {label:86s} {100 * t / integration:5.1f} %  {1e3 * t / steps:6.3f} ms/step  "
+                  f"{self.calls[label] / steps:5.2f} calls/step  {1e6 * t / self.calls[label]:8.1f} us/call")
+        rest = integration - sum(self.spent.values())
+        print(f"    {'the rest: Exudyn itself':86s} {100 * rest / integration:5.1f} %  "
+              f"{1e3 * rest / steps:6.3f} ms/step", flush=True)
+
+
+def run(sc, end_time, breakdown=None):
     holder = {}
 
     def grab(model):
         holder["model"] = model
         if end_time is not None:
             model.end_time = min(model.end_time, end_time)
+        if breakdown is not None:
+            breakdown.instrument(model)
 
     t0 = time.perf_counter()
-    res = simulate(sc, progress=False, on_model=grab)
+    try:
+        res = simulate(sc, progress=False, on_model=grab)
+    finally:
+        if breakdown is not None:
+            breakdown.restore()
     wall = time.perf_counter() - t0
     model = holder["model"]
     timings = res.provenance["timings"]
@@ -74,7 +151,8 @@ def run(sc, end_time):
         "kernel_share": kernel / timings["integration_s"], "evals_per_step": timings["element_evaluations"] / steps,
         "n_modes": res.provenance["model"]["n_modes"], "wheels": len(res.wheels),
         "newton_per_step": status["newton_iterations"] / steps, "jacobians": status["jacobian_updates"],
-        "eval_us": 1e6 * per_eval, "jac_ms": 1e3 * per_jac,
+        "eval_us": 1e6 * per_eval, "jac_ms": 1e3 * per_jac, "steps": steps,
+        "rebuilds": getattr(el, "residual_recomputations", 0),
     }
 
 
@@ -83,6 +161,7 @@ def line(label, r):
           f"build {r['build']:7.1f} s  simulated {r['simulated']:6.2f} s  integration {r['integration']:7.1f} s  "
           f"RTF {r['rtf']:6.2f}  {r['per_step_ms']:.2f} ms/step  {r['evals_per_step']:.1f} evals/step  "
           f"Newton {r['newton_per_step']:.2f}/step  Jacobians {r['jacobians']}  "
+          f"residual-model rebuilds {r['rebuilds'] / r['steps']:.2f}/step  "
           f"element share {100 * r['kernel_share']:.0f} % (residual {r['eval_us']:.0f} us, Jacobian "
           f"{r['jac_ms']:.1f} ms)", flush=True)
 
@@ -98,6 +177,9 @@ def main() -> None:
                         "oscillator per wheel)")
     p.add_argument("--rail-residual-coupling", choices=("wheel", "bogie", "nearby"), default=None,
                    help="structure.rail_residual_coupling (default: the scenario's)")
+    p.add_argument("--breakdown", type=float, default=0.0, metavar="SECONDS",
+                   help="also time the reference's first SECONDS with every Python user function timed, and the "
+                        "same train on rigid track (0: not)")
     args = p.parse_args()
     shifts = args.rail_residual_shifts
     ref = run(scenario(STUDY_TRAIN, shifts=shifts, coupling=args.rail_residual_coupling), args.end_time)
@@ -111,6 +193,14 @@ def main() -> None:
         for spans in (5, 11, 22):
             line(f"7 vehicles, {spans} spans", run(scenario(STUDY_TRAIN, spans=spans, shifts=shifts,
                                                             coupling=args.rail_residual_coupling), end))
+    if args.breakdown > 0:
+        for label, sc in (("reference, timed user functions", scenario(STUDY_TRAIN, shifts=shifts,
+                                                                         coupling=args.rail_residual_coupling)),
+                          ("same train on rigid track, timed", scenario(STUDY_TRAIN, rigid=True))):
+            b = Breakdown()
+            r = run(sc, args.breakdown, breakdown=b)
+            line(label, r)
+            b.print(r["integration"], r["steps"])
     print(f"real_time_factor={ref['rtf']:.2f} peak_rss_mb={rss_ref:.0f}")
 
 
