@@ -51,7 +51,7 @@ def test_the_matrices_are_rebuilt_once_a_wheelset_moves_beyond_the_hold():
     scale = np.abs(ref[nr:]).max()
     assert scale > 0
     # the residual models' forces at 0.6 um from where their matrices were built:
-    # measured 1.5e-7 of their largest
+    # measured 2.8e-7 of their largest
     assert 0 < np.abs(held[nr:] - ref[nr:]).max() < 1e-5 * scale
     np.testing.assert_array_equal(held[:nr], ref[:nr])  # wheels and modes do not read the matrices
     moved[x_rows[1]] += 1e-6  # now 1.6 um from where they were built: rebuilt, exact again
