@@ -89,19 +89,13 @@ class Breakdown:
             if wrapped:
                 mbs.ModifyObject(i, wrapped)
         mbs.Assemble()
-        recorder = sim._Recorder.__call__
-        if not getattr(recorder, "timed", False):
-            def call(rec, mbs_, t, _f=recorder):
-                return self.timed("recorder (output sampling, fault checks)", _f)(rec, mbs_, t)
-
-            call.timed = True
-            sim._Recorder.__call__ = call
-            self._restore = (sim._Recorder, recorder)
+        self._recorder = sim._Recorder.__call__
+        sim._Recorder.__call__ = self.timed("recorder (output sampling, fault checks)", self._recorder)
 
     def restore(self):
-        if hasattr(self, "_restore"):
-            cls, f = self._restore
-            cls.__call__ = f
+        import railbridge.simulate as sim
+
+        sim._Recorder.__call__ = self._recorder
 
     def print(self, integration, steps):
         for label, t in self.spent.most_common():

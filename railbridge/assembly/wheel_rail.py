@@ -891,7 +891,7 @@ class WheelRailElement:
         n_r = max(self.n_residual_per_wheel, 2)
         sizes = n_r * np.diff(self._groups)
         self._osc = np.zeros((sizes.size, 3, sizes.max(), sizes.max()))
-        self._evaluated = np.zeros_like(self._osc)  # the same, as the last evaluation computed them
+        self._evaluated = np.zeros_like(self._osc)  # the same, as the last evaluation that rebuilt them left them
         if not self.residual_hold >= 0.0:
             raise ValueError(f"residual_hold must be a distance >= 0 [m], got {self.residual_hold}")
         self._held_x = np.full(n_ws, np.nan)  # wheelset x where _evaluated was computed (NaN: never)
