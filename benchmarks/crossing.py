@@ -1,5 +1,6 @@
 """Speed of the coupled crossing (issue 6): wall time per simulated second, the wheel–rail
-element's share, peak memory, and how cost grows with vehicles and spans.
+element's share (its force and Jacobian user functions, timed inside them during the run),
+peak memory, and how cost grows with vehicles and spans.
 
     python benchmarks/crossing.py                 # full reference crossing + 3 s scaling runs
     python benchmarks/crossing.py --end-time 3    # only the first 3 s of the reference too
@@ -25,8 +26,6 @@ import argparse  # noqa: E402
 import collections  # noqa: E402
 import resource  # noqa: E402
 import time  # noqa: E402
-
-import numpy as np  # noqa: E402
 
 from railbridge.config import from_mapping  # noqa: E402
 from railbridge.scenario import STUDY_TRAIN, Scenario  # noqa: E402
@@ -128,24 +127,18 @@ def run(sc, end_time, breakdown=None):
     sim = float(res.time[-1])
     steps = res.provenance["status"]["steps"]
     el = model.element
-    q = np.zeros(el.n_coordinates)
-    t1 = time.perf_counter()
-    for _ in range(200):
-        el.evaluate(q, q)
-    per_eval = (time.perf_counter() - t1) / 200
-    t1 = time.perf_counter()
-    for _ in range(5):
-        el.jacobian(q, q)
-    per_jac = (time.perf_counter() - t1) / 5
-    kernel = per_eval * timings["element_evaluations"] + per_jac * el.jacobian_evaluations
+    # the element's own cost, timed inside the user functions Exudyn called during the run
+    force_s, jac_s, mass_s = (timings[f"element_{part}_s"] for part in ("force", "jacobian", "mass"))
+    calls = {part: max(timings[f"element_{part}_calls"], 1) for part in ("force", "jacobian")}
     status = res.provenance["status"]
     return {
         "status": res.status, "wall": wall, "build": timings["build_s"], "integration": timings["integration_s"],
         "simulated": sim, "rtf": timings["integration_s"] / sim, "per_step_ms": 1e3 * timings["integration_s"] / steps,
-        "kernel_share": kernel / timings["integration_s"], "evals_per_step": timings["element_evaluations"] / steps,
+        "kernel_share": (force_s + jac_s) / timings["integration_s"], "mass_share": mass_s / timings["integration_s"],
+        "evals_per_step": timings["element_force_calls"] / steps,
         "n_modes": res.provenance["model"]["n_modes"], "wheels": len(res.wheels),
         "newton_per_step": status["newton_iterations"] / steps, "jacobians": status["jacobian_updates"],
-        "eval_us": 1e6 * per_eval, "jac_ms": 1e3 * per_jac, "steps": steps,
+        "eval_us": 1e6 * force_s / calls["force"], "jac_ms": 1e3 * jac_s / calls["jacobian"], "steps": steps,
         "rebuilds": getattr(el, "residual_recomputations", 0),
     }
 
@@ -156,8 +149,8 @@ def line(label, r):
           f"RTF {r['rtf']:6.2f}  {r['per_step_ms']:.2f} ms/step  {r['evals_per_step']:.1f} evals/step  "
           f"Newton {r['newton_per_step']:.2f}/step  Jacobians {r['jacobians']}  "
           f"residual-model rebuilds {r['rebuilds'] / r['steps']:.2f}/step  "
-          f"element share {100 * r['kernel_share']:.0f} % (residual {r['eval_us']:.0f} us, Jacobian "
-          f"{r['jac_ms']:.1f} ms)", flush=True)
+          f"element share {100 * r['kernel_share']:.1f} % in the run (force {r['eval_us']:.0f} us/call, Jacobian "
+          f"{r['jac_ms']:.1f} ms/call; residual mass callback {100 * r['mass_share']:.1f} %)", flush=True)
 
 
 def main() -> None:

@@ -786,6 +786,7 @@ def simulate(scenario: Scenario, *, progress: bool | None = None,
                                   newton_relative_tolerance=sol.newton_relative_tolerance,
                                   newton_absolute_tolerance=sol.newton_absolute_tolerance, output_period=period)
     rec(model.mbs, 0.0)  # the initial (pre-loaded) state
+    before = dict(model.element.solver_seconds), dict(model.element.solver_calls)
     t0 = time.perf_counter()
     status = integrate(model.mbs, settings, stop_check=stop_check, check_period=period * 0.999)
     wall = time.perf_counter() - t0
@@ -812,7 +813,11 @@ def simulate(scenario: Scenario, *, progress: bool | None = None,
         "scenario": to_mapping(scenario),
         "solver": dataclasses.asdict(settings),
         "status": dataclasses.asdict(status),
-        "timings": {**model.timings, "integration_s": wall, "element_evaluations": model.element.evaluations},
+        "timings": {**model.timings, "integration_s": wall, "element_evaluations": model.element.evaluations,
+                    # wall time and calls inside the element's user functions during the integration
+                    **{f"element_{part}_s": s - before[0][part] for part, s in model.element.solver_seconds.items()},
+                    **{f"element_{part}_calls": c - before[1][part]
+                       for part, c in model.element.solver_calls.items()}},
         "model": model.info,
         "coordinates": ({"rate_hz": sol.output_rate / stride, "every_output_sample": stride, "dtype": "float32"}
                         if stride else None),

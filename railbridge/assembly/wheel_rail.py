@@ -32,6 +32,7 @@ straight, undeformed track; line 0 is the left rail, line 1 the right rail.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -924,6 +925,14 @@ class WheelRailElement:
         self._V = np.zeros((4 * n_w, nm))
         self._W = np.zeros((4 * n_w, nm))
         self.jacobian_evaluations = 0
+        # wall time [s] and calls inside the user functions Exudyn calls (force, Jacobian,
+        # residual mass): the element's in-run cost, read by the benchmarks
+        self.solver_seconds = {"force": 0.0, "jacobian": 0.0, "mass": 0.0}
+        self.solver_calls = {"force": 0, "jacobian": 0, "mass": 0}
+
+    def _count(self, part: str, t0: float) -> None:
+        self.solver_seconds[part] += time.perf_counter() - t0
+        self.solver_calls[part] += 1
 
     def _normal_input(self, normal_mode: int | None) -> tuple[np.ndarray, int]:
         """The kernel's imposed normal forces and mode: mode −1 is every slot Hertzian,
@@ -1022,7 +1031,10 @@ class WheelRailElement:
         """The ``forceUserFunction`` for the ObjectGenericODE2."""
 
         def uf(mbs, t, itemNumber, q, q_t):  # noqa: ARG001 - Exudyn's signature
-            return self.evaluate(q, q_t).copy()
+            t0 = time.perf_counter()
+            out = self.evaluate(q, q_t).copy()
+            self._count("force", t0)
+            return out
 
         return uf
 
@@ -1031,8 +1043,11 @@ class WheelRailElement:
         object's left-hand side (−Q) times Exudyn's factors, −(f_q ∂Q/∂q + f_v ∂Q/∂q̇)."""
 
         def uf(mbs, t, itemNumber, q, q_t, fODE2, fODE2_t):  # noqa: ARG001 - Exudyn's signature
+            t0 = time.perf_counter()
             K, D = self.jacobian(q, q_t)
-            return -(fODE2 * K + fODE2_t * D)
+            out = -(fODE2 * K + fODE2_t * D)
+            self._count("jacobian", t0)
+            return out
 
         return uf
 
@@ -1046,12 +1061,14 @@ class WheelRailElement:
         def uf(mbs, t, itemNumber, q, q_t):  # noqa: ARG001 - Exudyn's signature
             # the matrices change only where the last evaluation rebuilt them: between
             # rebuilds (residual_hold) the same container serves again
+            t0 = time.perf_counter()
             at = self.residual_recomputations if self.evaluations else None
             if at is None or at != built["at"]:
                 self._residual_block_values(1, out=values)
                 mc = exu.MatrixContainer()
                 mc.SetWithSparseMatrixCSR(n, n, triplets)
                 built.update(at=at, matrix=mc)
+            self._count("mass", t0)
             return built["matrix"]
 
         return uf
