@@ -140,6 +140,7 @@ def run(sc, end_time, breakdown=None):
         "newton_per_step": status["newton_iterations"] / steps, "jacobians": status["jacobian_updates"],
         "eval_us": 1e6 * force_s / calls["force"], "jac_ms": 1e3 * jac_s / calls["jacobian"], "steps": steps,
         "rebuilds": getattr(el, "residual_recomputations", 0),
+        "timers": status.get("timers", {}), "force_s": force_s, "jac_s": jac_s, "mass_s": mass_s,
     }
 
 
@@ -151,6 +152,16 @@ def line(label, r):
           f"residual-model rebuilds {r['rebuilds'] / r['steps']:.2f}/step  "
           f"element share {100 * r['kernel_share']:.1f} % in the run (force {r['eval_us']:.0f} us/call, Jacobian "
           f"{r['jac_ms']:.1f} ms/call; residual mass callback {100 * r['mass_share']:.1f} %)", flush=True)
+    t = r["timers"]
+    if t:
+        per = 1e3 / r["steps"]  # s in total -> ms per step
+        print(f"{'':34s} Exudyn's solver timers, ms/step: LU solves {per * t['newtonIncrement']:.2f}, "
+              f"factorisations {per * t['factorization']:.2f}, residual {per * t['ODE2RHS']:.2f} (of it the "
+              f"element's force {per * r['force_s']:.2f}), mass matrix {per * t['massMatrix']:.2f} (of it the "
+              f"residual models' callback {per * r['mass_s']:.2f}), Jacobian {per * t['totalJacobian']:.2f} (of it "
+              f"the element's {per * r['jac_s']:.2f}), step hooks (recorder, checks) {per * t['python']:.2f}, "
+              f"integration formula {per * t['integrationFormula']:.2f}",
+              flush=True)
 
 
 def main() -> None:

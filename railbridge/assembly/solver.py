@@ -108,6 +108,10 @@ class SolveStatus:
     jacobian_updates: int = 0
     steps: int = 0
     extra: dict[str, Any] = field(default_factory=dict)
+    #: Exudyn's own solver timers [s] (``MainSolverImplicitSecondOrder.timer``): its
+    #: factorisations, Newton increments (the LU solves), residual (ODE2RHS, with the
+    #: Python user forces in it), mass matrix, Jacobian, the step hooks (``python``), ...
+    timers: dict[str, float] = field(default_factory=dict)
 
     @property
     def ok(self) -> bool:
@@ -145,6 +149,11 @@ def _apply_hht(solver: Any, alpha: float) -> None:
     solver.factJacAlgorithmic = (1.0 - solver.alphaF) / (1.0 - solver.alphaM)
 
 
+#: the fields of Exudyn's CSolverTimer that SolveStatus.timers keeps
+TIMERS = ("factorization", "newtonIncrement", "ODE2RHS", "massMatrix", "totalJacobian", "jacobianODE2",
+          "jacobianODE2_t", "integrationFormula", "postNewton", "python", "overhead", "writeSolution")
+
+
 def integrate(
     mbs: Any,
     settings: IntegratorSettings,
@@ -169,6 +178,7 @@ def integrate(
         Simulated time between checks [s].
     """
     s = simulation_settings(settings)
+    s.displayComputationTime = True  # Exudyn's solver timers (SolveStatus.timers); prints nothing at verboseMode 0
     state: dict[str, Any] = {"next": 0.0, "status": None, "message": "", "time": 0.0}
 
     def post_step(mbs_: Any, t: float) -> bool:
@@ -202,6 +212,7 @@ def integrate(
     jacobian_updates = int(getattr(it, "newtonJacobiCount", 0))
     steps = int(getattr(it, "currentStepIndex", 0))
     solver.FinalizeSolver(mbs, s)
+    timers = {name: float(getattr(solver.timer, name)) for name in TIMERS}
     t_end = mbs.systemData.GetTime()
     target = s.timeIntegration.endTime
     if state["status"] is None:
@@ -213,5 +224,5 @@ def integrate(
             state.update(status="ok", time=t_end)
     return SolveStatus(
         status=state["status"], time=float(state["time"]), message=state["message"],
-        newton_iterations=newton_iterations, jacobian_updates=jacobian_updates, steps=steps,
+        newton_iterations=newton_iterations, jacobian_updates=jacobian_updates, steps=steps, timers=timers,
     )
