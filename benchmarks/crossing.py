@@ -134,7 +134,6 @@ def run(sc, end_time, breakdown=None):
     return {
         "status": res.status, "wall": wall, "build": timings["build_s"], "integration": timings["integration_s"],
         "simulated": sim, "rtf": timings["integration_s"] / sim, "per_step_ms": 1e3 * timings["integration_s"] / steps,
-        "kernel_share": (force_s + jac_s) / timings["integration_s"], "mass_share": mass_s / timings["integration_s"],
         "evals_per_step": timings["element_force_calls"] / steps,
         "n_modes": res.provenance["model"]["n_modes"], "wheels": len(res.wheels),
         "newton_per_step": status["newton_iterations"] / steps, "jacobians": status["jacobian_updates"],
@@ -150,8 +149,9 @@ def line(label, r):
           f"RTF {r['rtf']:6.2f}  {r['per_step_ms']:.2f} ms/step  {r['evals_per_step']:.1f} evals/step  "
           f"Newton {r['newton_per_step']:.2f}/step  Jacobians {r['jacobians']}  "
           f"residual-model rebuilds {r['rebuilds'] / r['steps']:.2f}/step  "
-          f"element share {100 * r['kernel_share']:.1f} % in the run (force {r['eval_us']:.0f} us/call, Jacobian "
-          f"{r['jac_ms']:.1f} ms/call; residual mass callback {100 * r['mass_share']:.1f} %)", flush=True)
+          f"element share {100 * (r['force_s'] + r['jac_s']) / r['integration']:.1f} % in the run (force "
+          f"{r['eval_us']:.0f} us/call, Jacobian {r['jac_ms']:.1f} ms/call; residual mass callback "
+          f"{100 * r['mass_s'] / r['integration']:.1f} %)", flush=True)
     t = r["timers"]
     if t:
         per = 1e3 / r["steps"]  # s in total -> ms per step

@@ -28,15 +28,15 @@ import argparse  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
-import scipy.linalg as la  # noqa: E402
 import scipy.sparse as sp  # noqa: E402
 import scipy.sparse.linalg as sla  # noqa: E402
 
 from railbridge.config import from_mapping  # noqa: E402
 from railbridge.scenario import STUDY_TRAIN, Scenario  # noqa: E402
 from railbridge.simulate import structure_data  # noqa: E402
+from railbridge.structure.modal import solve_modes  # noqa: E402
 from railbridge.structure.model import build_model  # noqa: E402
-from railbridge.structure.reduction import modal_basis  # noqa: E402
+from railbridge.structure.reduction import modal_basis, rail_load_vector  # noqa: E402
 from railbridge.structure.substructure import craig_bampton, segment_edges  # noqa: E402
 from railbridge.vehicles import axle_loads  # noqa: E402
 
@@ -45,32 +45,22 @@ K_V, K_L, C_L = 1.5e9, 1e7, 1e6  # linearised wheel-rail coupling per wheel
 HALF_GAUGE = 0.8  # wheel contact ±y from the wheelset centre [m]
 
 
-def rail_rows(model, line, x, comp):
-    """Free-DOF rows and weights of the rail's displacement ``comp`` at x (linear between nodes)."""
-    rx = model.rail_x[line]
-    e = int(np.clip(np.searchsorted(rx, x) - 1, 0, rx.size - 2))
-    xi = (x - rx[e]) / (rx[e + 1] - rx[e])
-    nodes = model.rail_nodes[line, e:e + 2]
-    return [model.dof_index(int(nodes[0]), comp), model.dof_index(int(nodes[1]), comp)], [1 - xi, xi]
-
-
-def coupling(model, P, x_axles, vehicle):
-    """Stiffness and damping (n, n) over [structure coordinates, wheelsets (y, z, roll)] of
-    the wheels frozen at ``x_axles``; ``P`` maps structure coordinates to free DOFs."""
-    P = sp.csr_matrix(P)
-    ns, na = P.shape[1], x_axles.size
+def coupling(rail_row, ns, x_axles, vehicle):
+    """Stiffness and damping (n, n) over [structure coordinates (ns), wheelsets (y, z, roll)]
+    of the wheels frozen at ``x_axles``; ``rail_row(line, x, comp)`` is the rail's
+    displacement ``comp`` (1 y, 2 z) at x per unit structure coordinate, ``(ns,)``."""
+    na = x_axles.size
     n = ns + 3 * na
     blocks_k, blocks_c = [], []
     for a, x in enumerate(x_axles):
         for line, side in ((0, 1.0), (1, -1.0)):
             for comp, k, c, w_dof in ((2, K_V, 0.0, 1), (1, K_L, C_L, 0)):
-                idx, wt = rail_rows(model, line, x, comp)
-                g = sp.lil_matrix((1, n))
-                g[0, :ns] = -(wt[0] * P[idx[0]] + wt[1] * P[idx[1]]).toarray()
-                g[0, ns + 3 * a + w_dof] = 1.0
+                g = np.zeros(n)
+                g[:ns] = -rail_row(line, x, comp)
+                g[ns + 3 * a + w_dof] = 1.0
                 if comp == 2:
-                    g[0, ns + 3 * a + 2] = side * HALF_GAUGE
-                g = g.tocsr()
+                    g[ns + 3 * a + 2] = side * HALF_GAUGE
+                g = sp.csr_matrix(g)
                 blocks_k.append(k * (g.T @ g))
                 if c:
                     blocks_c.append(c * (g.T @ g))
@@ -96,8 +86,8 @@ def coupling(model, P, x_axles, vehicle):
     return (Kc + Kv + reg).tocsr(), Cc.tocsr()
 
 
-def system(model, Ms, Ks, Cs, P, x_axles, vehicle):
-    Kc, Cc = coupling(model, P, x_axles, vehicle)
+def system(Ms, Ks, Cs, rail_row, x_axles, vehicle):
+    Kc, Cc = coupling(rail_row, Ms.shape[0], x_axles, vehicle)
     na = x_axles.size
     M = sp.block_diag([Ms, sp.diags(np.tile([1500.0, 1500.0, 900.0], na))]).tocsr()
     K = (sp.block_diag([Ks, sp.csr_matrix((3 * na, 3 * na))]) + Kc).tocsr()
@@ -184,32 +174,32 @@ def main() -> None:
     basis = modal_basis(bridge, track, cutoff_Hz=bridge.modal.cutoff_frequency)
     f_ref = basis.frequencies_Hz
     omega = 2 * np.pi * f_ref
-    P = np.zeros((model.n_dofs, f_ref.size))  # the modes at the rails' DOFs (all the coupling needs)
-    for line in range(2):
-        for comp in (1, 2):
-            for j, nd in enumerate(model.rail_nodes[line]):
-                P[model.dof_index(int(nd), comp)] = basis.shape[line, j, comp]
+
+    def modal_row(line, x, comp):  # the modes at a rail point, as the element reads them
+        return basis.at(line, np.array([x]))[0, comp]
+
     D = basis.damping_matrix if basis.damping_matrix is not None else np.diag(2 * basis.damping_ratio * omega)
     forms = [(f"global modes ({f_ref.size}, full damping)", None,
-              (sp.identity(f_ref.size, format="csr"), sp.diags(omega ** 2).tocsr(), sp.csr_matrix(D), P))]
+              (sp.identity(f_ref.size, format="csr"), sp.diags(omega ** 2).tocsr(), sp.csr_matrix(D), modal_row))]
     for f_cb in args.cutoffs:
         t0 = time.perf_counter()
         cb = craig_bampton(model, segment_edges(model, bridge.spans.length), f_cb)
         build_s = time.perf_counter() - t0
-        mu = la.eigh(cb.M.toarray(), cb.K.toarray(), eigvals_only=True,
-                     subset_by_value=(1.0 / (2 * np.pi * 1.5 * f_ref[-1]) ** 2, np.inf))
-        f = np.sort(1.0 / np.sqrt(mu)) / (2 * np.pi)
+        f, _ = solve_modes(cb.K, cb.M, 1.5 * f_ref[-1])
         n = min(f.size, f_ref.size)
         err = f[:n] / f_ref[:n] - 1
         accuracy = (f"{int(np.sum(f <= f_ref[-1]))} of {f_ref.size} modes below {f_ref[-1]:.1f} Hz, frequency "
                     f"error max {100 * err.max():.2f} % (to 20 Hz {100 * err[f_ref[:n] <= 20].max():.2f} %), "
                     f"built in {build_s:.0f} s")
+        def cb_row(line, x, comp, T=cb.T):  # the rail's Hermite reading of the DOFs, through T
+            return T.T @ rail_load_vector(model, line, x, comp)
+
         # the interior's structural damping is not in the FE model's C: 1e-4 s × K stands in for it
         forms.append((f"Craig-Bampton, {f_cb:g} Hz interiors ({cb.info['n_interior_modes']} modes + "
                       f"{cb.info['n_boundary']} boundary DOFs)", accuracy,
-                      (cb.M, cb.K, (cb.C + 1e-4 * cb.K).tocsr(), cb.T)))
-    for label, accuracy, (Ms, Ks, Cs, Pf) in forms:
-        M, K, C = system(model, Ms, Ks, Cs, Pf, x_axles, vehicle)
+                      (cb.M, cb.K, (cb.C + 1e-4 * cb.K).tocsr(), cb_row)))
+    for label, accuracy, (Ms, Ks, Cs, rail_row) in forms:
+        M, K, C = system(Ms, Ks, Cs, rail_row, x_axles, vehicle)
         t_f, t_s, fill = superlu_costs(M, K, C)
         mod = exudyn_step(M, K, C, True, args.steps)
         full = exudyn_step(M, K, C, False, max(args.steps // 10, 5))

@@ -18,11 +18,11 @@ import dataclasses
 
 import numpy as np
 import pytest
-import scipy.linalg as la
 import scipy.sparse.linalg as sla
 
 from railbridge.config import load
 from railbridge.paths import models_dir, resolve_data_file
+from railbridge.structure.modal import solve_modes
 from railbridge.structure.model import build_model
 from railbridge.structure.substructure import craig_bampton, segment_edges, segment_of_dofs
 
@@ -37,12 +37,6 @@ def three_spans():
     model = build_model(three, track, "full")
     edges = segment_edges(model, three.spans.length)
     return model, edges
-
-
-def _frequencies(K, M, f_max):
-    mu = la.eigh(M.toarray(), K.toarray(), eigvals_only=True,
-                 subset_by_value=(1.0 / (2 * np.pi * f_max) ** 2, np.inf))
-    return np.sort(1.0 / np.sqrt(mu)) / (2 * np.pi)
 
 
 def test_segments_follow_the_spans(three_spans):
@@ -79,7 +73,7 @@ def test_frequencies_bound_the_fe_ones_from_above_and_converge(three_spans, exac
     errors = []
     for f_cb in (30.0, 60.0, 120.0):
         cb = craig_bampton(model, edges, f_cb)
-        f = _frequencies(cb.K, cb.M, 40.0)[:exact.size]
+        f = solve_modes(cb.K, cb.M, 40.0)[0][:exact.size]
         assert f.size == exact.size
         assert np.all(f >= exact * (1 - 1e-9))  # Ritz: never below the exact frequency
         errors.append(float(np.max(f / exact - 1)))
